@@ -277,6 +277,7 @@ async fn submit_and_follow(
     let id = client
         .submit_job(pb::SubmitJobRequest {
             spec: Some(pb::JobSpec::from(job)),
+            ..Default::default()
         })
         .await
         .map_err(status_err)?

@@ -21,8 +21,43 @@ pub const LEASE: Duration = Duration::from_secs(10);
 /// How one decision vector fared.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EvalOutcome {
-    Ok { raw: Vec<f64>, feasible: bool },
+    Ok {
+        raw: Vec<f64>,
+        feasible: bool,
+    },
+    /// The worker evaluated the vector and reported why it has no objectives.
     Err(String),
+    /// The vector failed on its own `attempts` times (its chunk crashed or hung the worker
+    /// every time) and is not sent again.
+    Quarantined {
+        attempts: u32,
+        reason: String,
+    },
+}
+
+/// Counters of what the dispatcher did for one job (shared by every dispatch of the job).
+#[derive(Debug, Default)]
+pub struct DispatchStats {
+    pub chunks: std::sync::atomic::AtomicU64,
+    pub retries: std::sync::atomic::AtomicU64,
+    pub timeouts: std::sync::atomic::AtomicU64,
+    pub late_results_discarded: std::sync::atomic::AtomicU64,
+    pub bad_answers: std::sync::atomic::AtomicU64,
+    pub quarantined: std::sync::atomic::AtomicU64,
+}
+
+impl DispatchStats {
+    pub fn to_pb(&self) -> pb::DispatchStats {
+        use std::sync::atomic::Ordering::Relaxed;
+        pb::DispatchStats {
+            chunks: self.chunks.load(Relaxed),
+            retries: self.retries.load(Relaxed),
+            timeouts: self.timeouts.load(Relaxed),
+            late_results_discarded: self.late_results_discarded.load(Relaxed),
+            bad_answers: self.bad_answers.load(Relaxed),
+            quarantined: self.quarantined.load(Relaxed),
+        }
+    }
 }
 
 /// Why a dispatch did not complete.
@@ -54,6 +89,8 @@ pub struct DispatchOptions {
     pub max_attempts: u32,
     /// Expected raw vector length (answers of another length are bad answers).
     pub n_raw: usize,
+    /// Counters of the job this dispatch belongs to (give each job a fresh one).
+    pub stats: Arc<DispatchStats>,
 }
 
 impl Default for DispatchOptions {
@@ -63,6 +100,7 @@ impl Default for DispatchOptions {
             chunk_timeout: Duration::from_secs(120),
             max_attempts: 3,
             n_raw: 0,
+            stats: Arc::new(DispatchStats::default()),
         }
     }
 }
@@ -93,6 +131,10 @@ pub struct WorkerStatus {
     pub healthy: bool,
     pub evaluations: u64,
     pub failures: u64,
+    /// Answers rejected (wrong length, NaN, late).
+    pub rejected: u64,
+    /// Chunks in flight on this worker now.
+    pub in_flight: u32,
 }
 
 /// The coordinator's workers. Cheap to share (`Arc`).
@@ -240,6 +282,8 @@ impl WorkerPool {
                 healthy: e.healthy,
                 evaluations: e.evaluations,
                 failures: e.failures,
+                rejected: 0,
+                in_flight: 0,
             })
             .collect()
     }

@@ -113,6 +113,8 @@ pub fn is_terminal(s: pb::JobState) -> bool {
 pub struct ManagerOptions {
     pub run_dir: PathBuf,
     pub dispatch: DispatchOptions,
+    /// Caps applied when a job is submitted.
+    pub limits: crate::limits::Limits,
 }
 
 /// All jobs of a coordinator.
@@ -135,6 +137,11 @@ impl JobManager {
 
     pub fn pool(&self) -> &Arc<WorkerPool> {
         &self.pool
+    }
+
+    /// The caps jobs are validated against.
+    pub fn limits(&self) -> &crate::limits::Limits {
+        &self.opts.limits
     }
 
     fn jobs(&self) -> std::sync::MutexGuard<'_, BTreeMap<String, Arc<Job>>> {
@@ -165,7 +172,9 @@ impl JobManager {
 
     /// Validates and starts a job; returns its id.
     pub fn submit(self: &Arc<Self>, spec: JobSpec) -> Result<String, Error> {
-        let valid = spec.validate().map_err(Error::InvalidSpec)?;
+        let valid = spec
+            .validate_with(&self.opts.limits)
+            .map_err(Error::InvalidSpec)?;
         let id = self.new_id();
         let rundir = RunDir::create(&self.opts.run_dir, &id, &spec)?;
         let (events, _) = broadcast::channel(1024);
@@ -451,7 +460,7 @@ impl Loop {
             for _ in 0..batch.len() {
                 let (raw, feasible) = match &outcomes[k] {
                     EvalOutcome::Ok { raw, feasible } => (raw.clone(), *feasible),
-                    EvalOutcome::Err(e) => {
+                    EvalOutcome::Err(e) | EvalOutcome::Quarantined { reason: e, .. } => {
                         self.failed_evaluations += 1;
                         if self.failed_evaluations <= 5 {
                             tracing::warn!(job = %self.job.id, error = %e, "evaluation failed; penalised");
@@ -481,7 +490,7 @@ impl Loop {
             .into_iter()
             .map(|o| match o {
                 EvalOutcome::Ok { raw, feasible } => (raw, feasible),
-                EvalOutcome::Err(e) => {
+                EvalOutcome::Err(e) | EvalOutcome::Quarantined { reason: e, .. } => {
                     self.failed_evaluations += 1;
                     if self.failed_evaluations <= 5 {
                         tracing::warn!(job = %self.job.id, error = %e, "evaluation failed; penalised");
@@ -775,6 +784,10 @@ impl Loop {
             migrations: self.migrations.iter().map(migration_to_pb).collect(),
             hypervolume_history: self.hypervolume_history.clone(),
             reproducible: !self.valid.archipelago.asynchronous,
+            quarantined: vec![],
+            dispatch: Some(self.dopts.stats.to_pb()),
+            restarts: 0,
+            resumed_from_generation: 0,
         }
     }
 }
@@ -788,6 +801,7 @@ async fn run_job(
     cancel: watch::Receiver<bool>,
 ) {
     dopts.n_raw = valid.info.raw_names.len();
+    dopts.stats = Arc::new(crate::dispatch::DispatchStats::default());
     let mut islands = match arch::build_islands(&valid) {
         Ok(i) => i,
         Err(e) => {

@@ -13,6 +13,7 @@ pub mod ascent_problem;
 pub mod dispatch;
 pub mod error;
 pub mod jobs;
+pub mod limits;
 pub mod objective;
 pub mod problem;
 pub mod rundir;

@@ -34,6 +34,8 @@ struct Args {
     /// Print the bound address as `listening on ADDR` on stdout (for scripts and tests).
     #[arg(long)]
     print_address: bool,
+    #[command(flatten)]
+    limits: ascent_coordinator::limits::Limits,
 }
 
 #[tokio::main]
@@ -65,8 +67,9 @@ async fn main() -> anyhow::Result<()> {
                 chunk_size: args.chunk_size,
                 chunk_timeout: Duration::from_secs_f64(args.chunk_timeout_s),
                 max_attempts: args.max_attempts.max(1),
-                n_raw: 0,
+                ..Default::default()
             },
+            limits: args.limits.clone(),
         },
     );
     let (health, health_service) = tonic_health::server::health_reporter();

@@ -38,7 +38,7 @@ impl Coordinator for CoordinatorService {
         &self,
         req: Request<pb::SubmitJobRequest>,
     ) -> Result<Response<pb::SubmitJobResponse>, Status> {
-        let pb::SubmitJobRequest { spec } = req.into_inner();
+        let pb::SubmitJobRequest { spec, .. } = req.into_inner();
         let spec = spec.ok_or_else(|| {
             Error::InvalidSpec(crate::spec::SpecError {
                 field: "spec".into(),
@@ -186,6 +186,8 @@ impl Coordinator for CoordinatorService {
                 healthy: w.healthy,
                 evaluations: w.evaluations,
                 failures: w.failures,
+                rejected: w.rejected,
+                in_flight: w.in_flight,
             })
             .collect();
         Ok(Response::new(pb::ListWorkersResponse { workers }))

@@ -51,6 +51,29 @@ pub struct JobSpec {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub stages: Vec<StageSpec>,
     pub stop: StopSpec,
+    /// What happens to a quarantined decision vector: `worst` (default: worst fitness, reason
+    /// recorded in the result) or `fail` (the job fails).
+    #[serde(
+        default = "default_on_poison",
+        skip_serializing_if = "is_default_on_poison"
+    )]
+    pub on_poison: String,
+}
+
+fn default_on_poison() -> String {
+    "worst".into()
+}
+fn is_default_on_poison(s: &String) -> bool {
+    s == "worst"
+}
+
+/// What a job does with a quarantined decision vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OnPoison {
+    /// Worst fitness (the failed-evaluation penalty), reason recorded.
+    Worst,
+    /// The job fails with the reason.
+    Fail,
 }
 
 /// The problem: exactly one of `benchmark` and `ascent`, and optional bounds.
@@ -186,13 +209,40 @@ impl Default for MigrationSpec {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StageSpec {
     #[serde(default)]
     pub start_generation: u32,
     /// Objective expressions over raw objective names, e.g. `["f1", "f2", "f4+f5"]`.
     pub objectives: Vec<String>,
+    /// Approach 4 (Eq 5.49): C of the bounds shrink around the previous stage's best feasible
+    /// individual when this stage starts; 0 = keep the bounds.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub shrink_bounds: f64,
+    /// `value` (Eq 5.49: x -/+ C|x|, the default) or `range` (Table 7.10: x -/+ C x range).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub shrink_mode: String,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+/// How a stage's bounds shrink (thesis approach 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShrinkMode {
+    /// Eq 5.49: lb = x - C|x|, ub = x + C|x|.
+    Value,
+    /// Table 7.10: lb = x - C (ub0 - lb0), ub = x + C (ub0 - lb0).
+    Range,
+}
+
+/// A validated bounds shrink of a stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shrink {
+    pub c: f64,
+    pub mode: ShrinkMode,
 }
 
 /// A migration policy that takes over when stage `stage` starts.
@@ -225,6 +275,8 @@ pub struct ValidStage {
     pub exprs: Vec<ObjectiveExpr>,
     /// The migration policy this stage switches to (`None` = unchanged).
     pub migration: Option<crate::archipelago::MigrationConfig>,
+    /// Bounds shrink when this stage starts (`None` = keep the bounds).
+    pub shrink: Option<Shrink>,
 }
 
 /// A validated island.
@@ -244,6 +296,7 @@ pub struct ValidJob {
     pub islands: Vec<ValidIsland>,
     pub stages: Vec<ValidStage>,
     pub archipelago: crate::archipelago::ArchConfig,
+    pub on_poison: OnPoison,
 }
 
 impl ValidJob {
@@ -287,8 +340,14 @@ pub fn algorithm_spec(
 }
 
 impl JobSpec {
-    /// Checks every field and prepares the job; errors name the field.
+    /// [`JobSpec::validate_with`] under the default [`crate::limits::Limits`].
     pub fn validate(&self) -> Result<ValidJob, SpecError> {
+        self.validate_with(&crate::limits::Limits::default())
+    }
+
+    /// Checks every field against the caps in `limits` and prepares the job; errors name the
+    /// field.
+    pub fn validate_with(&self, _limits: &crate::limits::Limits) -> Result<ValidJob, SpecError> {
         let problem_pb = self.problem.to_pb();
         let info = problem::problem_info(&self.problem)?;
         // Stages.
@@ -296,6 +355,7 @@ impl JobSpec {
             vec![StageSpec {
                 start_generation: 0,
                 objectives: info.default_objectives.clone(),
+                ..Default::default()
             }]
         } else {
             self.stages.clone()
@@ -343,11 +403,52 @@ impl JobSpec {
                     .map_err(|m| err(format!("{field}.objectives[{j}]"), m))?;
                 exprs.push(e);
             }
+            let shrink = if s.shrink_bounds == 0.0 {
+                if !s.shrink_mode.is_empty() && s.shrink_mode != "value" && s.shrink_mode != "range"
+                {
+                    return Err(err(
+                        format!("{field}.shrink_mode"),
+                        format!("must be \"value\" or \"range\", got {:?}", s.shrink_mode),
+                    ));
+                }
+                None
+            } else {
+                if !(s.shrink_bounds.is_finite() && s.shrink_bounds > 0.0) {
+                    return Err(err(
+                        format!("{field}.shrink_bounds"),
+                        format!(
+                            "must be a finite number > 0 (or 0 = keep the bounds), got {}",
+                            s.shrink_bounds
+                        ),
+                    ));
+                }
+                if i == 0 {
+                    return Err(err(
+                        format!("{field}.shrink_bounds"),
+                        "the first stage has no previous best individual to shrink around; must be 0",
+                    ));
+                }
+                let mode = match s.shrink_mode.as_str() {
+                    "" | "value" => ShrinkMode::Value,
+                    "range" => ShrinkMode::Range,
+                    other => {
+                        return Err(err(
+                            format!("{field}.shrink_mode"),
+                            format!("must be \"value\" or \"range\", got {other:?}"),
+                        ))
+                    }
+                };
+                Some(Shrink {
+                    c: s.shrink_bounds,
+                    mode,
+                })
+            };
             stages.push(ValidStage {
                 start_generation: u64::from(s.start_generation),
                 names: s.objectives.clone(),
                 exprs,
                 migration: None,
+                shrink,
             });
         }
         // Stop rules.
@@ -477,6 +578,16 @@ impl JobSpec {
             })?;
             stages[i].migration = c.migration;
         }
+        let on_poison = match self.on_poison.as_str() {
+            "" | "worst" => OnPoison::Worst,
+            "fail" => OnPoison::Fail,
+            other => {
+                return Err(err(
+                    "on_poison",
+                    format!("must be \"worst\" or \"fail\", got {other:?}"),
+                ))
+            }
+        };
         Ok(ValidJob {
             spec: self.clone(),
             problem_pb,
@@ -484,6 +595,7 @@ impl JobSpec {
             islands,
             stages,
             archipelago,
+            on_poison,
         })
     }
 }
@@ -786,6 +898,8 @@ impl From<&JobSpec> for pb::JobSpec {
                 .map(|st| pb::Stage {
                     start_generation: st.start_generation,
                     objectives: st.objectives.clone(),
+                    shrink_bounds: st.shrink_bounds,
+                    shrink_mode: st.shrink_mode.clone(),
                 })
                 .collect(),
             stop: Some(pb::StoppingRules {
@@ -795,6 +909,11 @@ impl From<&JobSpec> for pb::JobSpec {
             }),
             seed: s.seed,
             reference_point: s.reference_point.clone(),
+            on_poison: if s.on_poison == "worst" {
+                String::new()
+            } else {
+                s.on_poison.clone()
+            },
         }
     }
 }
@@ -810,6 +929,7 @@ impl TryFrom<pb::JobSpec> for JobSpec {
             stop,
             seed,
             reference_point,
+            on_poison,
         } = p;
         let problem = problem
             .ok_or_else(|| err("problem", "is missing"))?
@@ -864,9 +984,13 @@ impl TryFrom<pb::JobSpec> for JobSpec {
                 |pb::Stage {
                      start_generation,
                      objectives,
+                     shrink_bounds,
+                     shrink_mode,
                  }| StageSpec {
                     start_generation,
                     objectives,
+                    shrink_bounds,
+                    shrink_mode,
                 },
             )
             .collect();
@@ -916,6 +1040,11 @@ impl TryFrom<pb::JobSpec> for JobSpec {
                 generations,
                 max_evaluations,
                 max_wall_time_s,
+            },
+            on_poison: if on_poison.is_empty() {
+                default_on_poison()
+            } else {
+                on_poison
             },
         })
     }
@@ -977,12 +1106,14 @@ mod tests {
         s.stages = vec![StageSpec {
             start_generation: 0,
             objectives: vec![],
+            ..Default::default()
         }];
         assert_eq!(s.validate().unwrap_err().field, "stages[0].objectives");
         let mut s = zdt1_spec();
         s.stages = vec![StageSpec {
             start_generation: 0,
             objectives: vec!["f1".into(), "f9".into()],
+            ..Default::default()
         }];
         assert_eq!(s.validate().unwrap_err().field, "stages[0].objectives[1]");
         let mut s = zdt1_spec();

@@ -280,6 +280,7 @@ pub async fn run_job(
     let id = client
         .submit_job(pb::SubmitJobRequest {
             spec: Some(pb::JobSpec::from(spec)),
+            ..Default::default()
         })
         .await
         .expect("submit")

@@ -278,6 +278,7 @@ async fn rejected_archipelagos_are_invalid_argument_naming_the_field() {
         .map(|k| ascent_coordinator::spec::StageSpec {
             start_generation: 2 * k,
             objectives: vec!["f1".into(), "f2".into()],
+            ..Default::default()
         })
         .collect();
     cases.push((s, "archipelago.mode"));
@@ -285,6 +286,7 @@ async fn rejected_archipelagos_are_invalid_argument_naming_the_field() {
         let err = c
             .submit_job(pb::SubmitJobRequest {
                 spec: Some(pb::JobSpec::from(&spec)),
+                ..Default::default()
             })
             .await
             .expect_err("bad spec accepted");

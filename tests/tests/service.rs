@@ -247,12 +247,14 @@ async fn bad_specs_are_invalid_argument_naming_the_field() {
     s.stages = vec![ascent_coordinator::spec::StageSpec {
         start_generation: 0,
         objectives: vec![],
+        ..Default::default()
     }];
     cases.push((s, "stages[0].objectives"));
     let mut s = base.clone();
     s.stages = vec![ascent_coordinator::spec::StageSpec {
         start_generation: 0,
         objectives: vec!["f1".into(), "f2+heat".into()],
+        ..Default::default()
     }];
     cases.push((s, "stages[0].objectives[1]"));
     let mut s = base.clone();
@@ -265,6 +267,7 @@ async fn bad_specs_are_invalid_argument_naming_the_field() {
         let err = c
             .submit_job(pb::SubmitJobRequest {
                 spec: Some(pb::JobSpec::from(&spec)),
+                ..Default::default()
             })
             .await
             .expect_err("bad spec accepted");
@@ -277,7 +280,10 @@ async fn bad_specs_are_invalid_argument_naming_the_field() {
     }
     // A missing spec is refused too.
     let err = c
-        .submit_job(pb::SubmitJobRequest { spec: None })
+        .submit_job(pb::SubmitJobRequest {
+            spec: None,
+            ..Default::default()
+        })
         .await
         .expect_err("missing spec accepted");
     assert_eq!(err.code(), tonic::Code::InvalidArgument);
@@ -320,6 +326,7 @@ async fn cancelled_job_ends_cancelled() {
     let id = c
         .submit_job(pb::SubmitJobRequest {
             spec: Some(pb::JobSpec::from(&spec)),
+            ..Default::default()
         })
         .await
         .expect("submit")

@@ -3,6 +3,8 @@
 //! (contiguous slices, results in request order), optionally registers with a coordinator and
 //! renews its lease, and on SIGTERM/SIGINT deregisters, finishes the batch in flight and exits.
 
+mod faults;
+
 use ascent_coordinator::problem::{build_problem, RawProblem};
 use ascent_coordinator::server::{reflection_services, shutdown_signal};
 use ascent_coordinator::spec::ProblemSpec;
@@ -124,6 +126,7 @@ impl Evaluator for EvaluatorService {
         let problem = problem.ok_or_else(|| Status::invalid_argument("problem: is missing"))?;
         let p = self.problem(problem)?;
         let xs: Vec<Vec<f64>> = xs.into_iter().map(|v| v.values).collect();
+        faults::before_batch(&xs);
         let threads = self.threads;
         let t0 = Instant::now();
         let n = xs.len();
