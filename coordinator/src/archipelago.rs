@@ -34,7 +34,9 @@ use crate::algo::{
     SelectionPolicy,
 };
 use crate::objective::{compose_all, ObjectiveExpr};
-use crate::spec::{island_seed, ArchipelagoSpec, SpecError, Topology, ValidJob};
+use crate::spec::{
+    island_seed, ArchipelagoSpec, Shrink, ShrinkMode, SpecError, Topology, ValidJob,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -436,6 +438,49 @@ impl Migrator {
     }
 }
 
+/// The part of a [`Migrator`] a checkpoint holds: its generator and outboxes (the
+/// configuration follows from the spec and the stage, [`Migrator::restore_state`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MigratorState {
+    pub rng: ChaCha8Rng,
+    pub outbox: Vec<Vec<Individual>>,
+}
+
+impl Migrator {
+    /// Generator and outboxes, for a checkpoint.
+    pub fn state(&self) -> MigratorState {
+        MigratorState {
+            rng: self.rng.clone(),
+            outbox: self.outbox.clone(),
+        }
+    }
+
+    /// Restores [`Migrator::state`] into a migrator built from the same spec, and the policy of
+    /// `stage` (every stage up to it that switches the policy, in order).
+    pub fn restore_state(
+        &mut self,
+        state: MigratorState,
+        valid: &ValidJob,
+        stage: usize,
+    ) -> Result<(), String> {
+        if state.outbox.len() != self.config.n_islands {
+            return Err(format!(
+                "migrator: {} outboxes for {} islands",
+                state.outbox.len(),
+                self.config.n_islands
+            ));
+        }
+        self.rng = state.rng;
+        self.outbox = state.outbox;
+        for st in valid.stages.iter().take(stage + 1).skip(1) {
+            if let Some(m) = &st.migration {
+                self.set_policy(m.clone());
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Migrator {
     /// Async mode (PaGMO's model): island `island` has just completed `generation`; it
     /// deposits its emigrants in the database (its outbox, replacing its previous deposit),
@@ -666,6 +711,121 @@ pub fn switch_stage(islands: &mut [IslandRun], exprs: &[ObjectiveExpr]) -> Resul
     Ok(())
 }
 
+/// The centre of a bounds shrink (thesis approach 4): the member of the union of the islands'
+/// populations and archives that is best under `prev_exprs` (the previous stage's objectives):
+/// feasible members first; among them the smallest first objective, ties broken by the next
+/// objective, and so on; full ties go to the first met (island order, population before
+/// archive, index order). With no feasible member, the same order over all members: the
+/// least-violating one when the previous stage optimised the feasibility objectives
+/// (approach 4). Returns (island, x, raw, feasible).
+pub fn shrink_centre(
+    islands: &[IslandRun],
+    prev_exprs: &[ObjectiveExpr],
+) -> Option<(usize, Vec<f64>, Vec<f64>, bool)> {
+    let mut best: Option<(usize, Vec<f64>, Vec<f64>, bool, Vec<f64>)> = None;
+    for (i, isl) in islands.iter().enumerate() {
+        for ind in isl.algo.population().iter().chain(isl.algo.archive()) {
+            let Some((raw, feasible)) = isl.lookup(&ind.x) else {
+                continue;
+            };
+            let f = compose_all(prev_exprs, raw);
+            let better = match &best {
+                None => true,
+                Some((_, _, _, bf, bfit)) => {
+                    if *feasible != *bf {
+                        *feasible
+                    } else {
+                        let mut ord = std::cmp::Ordering::Equal;
+                        for (a, b) in f.iter().zip(bfit) {
+                            ord = a.total_cmp(b);
+                            if ord != std::cmp::Ordering::Equal {
+                                break;
+                            }
+                        }
+                        ord == std::cmp::Ordering::Less
+                    }
+                }
+            };
+            if better {
+                best = Some((i, ind.x.clone(), raw.clone(), *feasible, f));
+            }
+        }
+    }
+    best.map(|(i, x, raw, feas, _)| (i, x, raw, feas))
+}
+
+/// Bounds of a shrink around `x` (thesis Eq 5.49 and Table 7.10), clipped to the problem
+/// bounds `b0`: `Value`: lb = x - C|x|, ub = x + C|x| (Eq 5.49), falling back to the half width
+/// C (ub0 - lb0) for a variable with x = 0 (where Eq 5.49 would fix it at 0); `Range`:
+/// lb = x - C (ub0 - lb0), ub = x + C (ub0 - lb0) (Table 7.10's domain as a fraction of the
+/// initial range).
+pub fn shrunk_bounds(
+    x: &[f64],
+    b0: &ascent_shared::Bounds,
+    shrink: Shrink,
+) -> ascent_shared::Bounds {
+    let mut lower = Vec::with_capacity(x.len());
+    let mut upper = Vec::with_capacity(x.len());
+    for (j, &xj) in x.iter().enumerate() {
+        let (lo, hi) = (b0.lower[j], b0.upper[j]);
+        let half = match shrink.mode {
+            ShrinkMode::Value if xj != 0.0 => shrink.c * xj.abs(),
+            ShrinkMode::Value | ShrinkMode::Range => shrink.c * (hi - lo),
+        };
+        lower.push((xj - half).max(lo).min(xj));
+        upper.push((xj + half).min(hi).max(xj));
+    }
+    ascent_shared::Bounds { lower, upper }
+}
+
+/// Starts stage `stage`'s bounds shrink, if it has one, after [`switch_stage`] re-scored the
+/// islands with its objectives: picks the centre by [`shrink_centre`] under stage
+/// `prev_stage`'s objectives, computes [`shrunk_bounds`] and restarts every island inside them
+/// ([`Algorithm::restart_within`]: the centre in slot 0, the other slots re-initialised from
+/// the island's own generator). The caller then evaluates the re-initialised slots (one ask/tell
+/// per island) before any migration. Returns the event message, or `None` without a shrink.
+pub fn apply_shrink(
+    islands: &mut [IslandRun],
+    valid: &ValidJob,
+    prev_stage: usize,
+    stage: usize,
+) -> Result<Option<String>, String> {
+    let Some(shrink) = valid.stages[stage].shrink else {
+        return Ok(None);
+    };
+    let (from, x, raw, feasible) = shrink_centre(islands, &valid.stages[prev_stage].exprs)
+        .ok_or_else(|| {
+            format!("stage {stage}: bounds shrink: no evaluated individual to centre on")
+        })?;
+    let bounds = shrunk_bounds(&x, &valid.info.bounds, shrink);
+    let f = compose_all(&valid.stages[stage].exprs, &raw);
+    for (i, isl) in islands.iter_mut().enumerate() {
+        isl.raw.insert(key(&x), (raw.clone(), feasible));
+        isl.algo
+            .restart_within(
+                bounds.clone(),
+                Individual {
+                    x: x.clone(),
+                    f: f.clone(),
+                },
+            )
+            .map_err(|e| format!("island {i}: bounds shrink: {e}"))?;
+        isl.prune();
+    }
+    let mode = match shrink.mode {
+        ShrinkMode::Value => "x -/+ C|x| (Eq 5.49)",
+        ShrinkMode::Range => "x -/+ C (ub0 - lb0) (Table 7.10)",
+    };
+    Ok(Some(format!(
+        "stage {stage}: bounds shrunk around centre x = {x:?} (island {from}'s {} under stage {prev_stage}'s objectives {:?}), C = {}, {mode}: lower = {:?}, upper = {:?}; every island restarts inside them with the centre kept",
+        if feasible { "best feasible member" } else { "least-violating member (none feasible)" },
+        valid.stages[prev_stage].names,
+        shrink.c,
+        bounds.lower,
+        bounds.upper
+    )))
+}
+
 /// One barrier: migrates and copies the migrants' raw evaluations to their destination.
 pub fn migrate_islands(
     migrator: &mut Migrator,
@@ -729,7 +889,9 @@ pub struct InProcessRun {
 
 /// Runs a validated job in process, in the job loop's order: initial populations; then for each
 /// generation every island completes it (best-kill refills first), then the stage switch (new
-/// objectives, and the stage's migration policy if it has one), then the migration barrier. `evaluate` maps a batch of decision vectors to (raw vector, feasible)
+/// objectives; a bounds shrink, [`apply_shrink`], with one ask/tell per island for the
+/// re-initialised slots; the stage's migration policy if it has one), then the migration
+/// barrier. `evaluate` maps a batch of decision vectors to (raw vector, feasible)
 /// in order (map failures to a penalty). Ignores the wall-time and evaluation-budget rules.
 pub fn run_in_process(
     valid: &ValidJob,
@@ -760,8 +922,14 @@ pub fn run_in_process(
         }
         let st = valid.stage_at(g);
         if st != stage {
+            let prev = stage;
             stage = st;
             switch_stage(&mut islands, &valid.stages[stage].exprs)?;
+            if apply_shrink(&mut islands, valid, prev, stage)?.is_some() {
+                for (i, isl) in islands.iter_mut().enumerate() {
+                    evaluations += step(isl, stage, i)?;
+                }
+            }
             if let Some(m) = &valid.stages[stage].migration {
                 migrator.set_policy(m.clone());
             }

@@ -5,10 +5,11 @@
 
 use crate::algo::{self, Algorithm, Individual};
 use crate::archipelago::{self as arch, IslandRun, MigrationRecord, Migrator};
+use crate::checkpoint::{self as ckpt, Checkpoint};
 use crate::dispatch::{DispatchError, DispatchOptions, EvalOutcome, WorkerPool};
 use crate::error::Error;
 use crate::rundir::RunDir;
-use crate::spec::{JobSpec, ValidJob};
+use crate::spec::{JobSpec, OnPoison, ValidJob};
 use ascent_proto::pb;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -33,6 +34,8 @@ struct JobShared {
     state: pb::JobState,
     history: Vec<pb::ProgressEvent>,
     result: Option<pb::JobResult>,
+    /// The latest run-directory write failure reported (kept for the summary).
+    storage_warning: Option<String>,
 }
 
 impl Job {
@@ -63,7 +66,14 @@ impl Job {
             evaluations: last.map(|e| e.evaluations).unwrap_or(0),
             hypervolume: last.map(|e| e.hypervolume).unwrap_or(0.0),
             wall_time_s: last.map(|e| e.wall_time_s).unwrap_or(0.0),
-            message: last.map(|e| e.message.clone()).unwrap_or_default(),
+            message: {
+                let m = last.map(|e| e.message.clone()).unwrap_or_default();
+                match &s.storage_warning {
+                    Some(w) if m.is_empty() => w.clone(),
+                    Some(w) if !m.contains(w.as_str()) => format!("{m}; {w}"),
+                    _ => m,
+                }
+            },
         }
     }
 
@@ -91,9 +101,17 @@ impl Job {
         st
     }
 
-    fn publish(&self, ev: pb::ProgressEvent, rundir: &RunDir) {
-        rundir.append_event(&ev);
+    fn publish(&self, mut ev: pb::ProgressEvent, rundir: &RunDir) {
+        let warning = rundir.append_event(&ev);
         let mut s = self.lock();
+        if let Some(w) = warning {
+            ev.message = if ev.message.is_empty() {
+                w.clone()
+            } else {
+                format!("{}; {w}", ev.message)
+            };
+            s.storage_warning = Some(w);
+        }
         s.state = pb::JobState::try_from(ev.state).unwrap_or(pb::JobState::Unspecified);
         s.history.push(ev.clone());
         // Sending under the lock keeps history and live stream consistent for subscribers.
@@ -176,29 +194,181 @@ impl JobManager {
             .validate_with(&self.opts.limits)
             .map_err(Error::InvalidSpec)?;
         let id = self.new_id();
-        let rundir = RunDir::create(&self.opts.run_dir, &id, &spec)?;
+        let (rundir, warning) = RunDir::create(&self.opts.run_dir, &id, &spec);
+        let (job, cancel_rx) = self.insert_job(&id, spec, pb::JobState::Queued);
+        tracing::info!(job = %id, name = %job.spec.name, dir = %rundir.path().display(), "job submitted");
+        self.spawn_job(job, valid, rundir, cancel_rx, Start::Fresh(warning));
+        Ok(id)
+    }
+
+    fn insert_job(
+        &self,
+        id: &str,
+        spec: JobSpec,
+        state: pb::JobState,
+    ) -> (Arc<Job>, watch::Receiver<bool>) {
         let (events, _) = broadcast::channel(1024);
         let (cancel, cancel_rx) = watch::channel(false);
         let job = Arc::new(Job {
-            id: id.clone(),
+            id: id.to_string(),
             spec,
             state: Mutex::new(JobShared {
-                state: pb::JobState::Queued,
+                state,
                 history: vec![],
                 result: None,
+                storage_warning: None,
             }),
             events,
             cancel,
         });
-        self.jobs().insert(id.clone(), job.clone());
-        tracing::info!(job = %id, name = %job.spec.name, dir = %rundir.path().display(), "job submitted");
+        self.jobs().insert(id.to_string(), job.clone());
+        (job, cancel_rx)
+    }
+
+    fn spawn_job(
+        &self,
+        job: Arc<Job>,
+        valid: ValidJob,
+        rundir: RunDir,
+        cancel_rx: watch::Receiver<bool>,
+        start: Start,
+    ) {
         let pool = self.pool.clone();
         let dopts = self.opts.dispatch.clone();
         tokio::spawn(async move {
-            run_job(job, valid, pool, dopts, rundir, cancel_rx).await;
+            run_job(job, valid, pool, dopts, rundir, cancel_rx, start).await;
         });
-        Ok(id)
     }
+
+    /// Loads the jobs of the run directory (call once at startup, inside the tokio runtime,
+    /// before serving): a job with `result.pb` is finished and serves its result again; a sync
+    /// job with `checkpoint.json` resumes from it under the same id (a checkpoint of another
+    /// format version or spec hash, or one that does not fit the spec, makes the job FAILED
+    /// with that message); a job with neither (it stopped before its first checkpoint, or runs
+    /// in async mode, which is not checkpointed) starts again from generation 0. Returns the
+    /// ids loaded, in order.
+    pub fn resume_all(self: &Arc<Self>) -> Vec<String> {
+        let mut dirs: Vec<PathBuf> = match std::fs::read_dir(&self.opts.run_dir) {
+            Ok(rd) => rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.join("spec.json").is_file())
+                .collect(),
+            Err(e) => {
+                tracing::error!(dir = %self.opts.run_dir.display(), "cannot scan the run directory: {e}");
+                return vec![];
+            }
+        };
+        dirs.sort();
+        let mut loaded = Vec::new();
+        for dir in dirs {
+            let Some(id) = dir.file_name().and_then(|n| n.to_str()).map(String::from) else {
+                continue;
+            };
+            if self.jobs().contains_key(&id) {
+                continue;
+            }
+            match self.resume_one(&id, dir) {
+                Ok(()) => loaded.push(id),
+                Err(e) => tracing::error!(job = %id, "cannot load the job: {e}"),
+            }
+        }
+        loaded
+    }
+
+    fn resume_one(self: &Arc<Self>, id: &str, dir: PathBuf) -> Result<(), String> {
+        let text = std::fs::read_to_string(dir.join("spec.json"))
+            .map_err(|e| format!("spec.json: {e}"))?;
+        let spec: JobSpec = serde_json::from_str(&text).map_err(|e| format!("spec.json: {e}"))?;
+        let rundir = RunDir::open(dir.clone());
+        if let Some(result) = crate::rundir::load_result(&dir) {
+            let state = pb::JobState::try_from(result.state).unwrap_or(pb::JobState::Failed);
+            let (job, _) = self.insert_job(id, spec, state);
+            let ev = pb::ProgressEvent {
+                job_id: id.to_string(),
+                state: result.state,
+                generation: result.generations,
+                evaluations: result.evaluations,
+                hypervolume: result.hypervolume,
+                reference_point: result.reference_point.clone(),
+                objectives: result.objectives.clone(),
+                wall_time_s: result.wall_time_s,
+                message: result.message.clone(),
+                ..Default::default()
+            };
+            let mut s = job.lock();
+            s.history.push(ev);
+            s.result = Some(result);
+            tracing::info!(job = %id, state = ?state, "finished job loaded from the run directory");
+            return Ok(());
+        }
+        let (job, cancel_rx) = self.insert_job(id, spec.clone(), pb::JobState::Queued);
+        let fail = |message: String| {
+            tracing::error!(job = %id, "{message}");
+            let result = pb::JobResult {
+                job_id: id.to_string(),
+                state: pb::JobState::Failed as i32,
+                message: message.clone(),
+                run_dir: dir.display().to_string(),
+                spec: Some(pb::JobSpec::from(&spec)),
+                ..Default::default()
+            };
+            job.lock().result = Some(result.clone());
+            let _ = rundir.write_result(&result);
+            job.publish(
+                pb::ProgressEvent {
+                    job_id: id.to_string(),
+                    state: pb::JobState::Failed as i32,
+                    message,
+                    ..Default::default()
+                },
+                &rundir,
+            );
+        };
+        let valid = match spec.validate_with(&self.opts.limits) {
+            Ok(v) => v,
+            Err(e) => {
+                fail(format!("failed: cannot resume after a restart: the spec is not valid under this coordinator's limits: {e}"));
+                return Ok(());
+            }
+        };
+        let ck_path = dir.join(ckpt::FILE_NAME);
+        let start = match std::fs::read(&ck_path) {
+            Ok(bytes) => {
+                match Checkpoint::parse(
+                    &bytes,
+                    &ck_path.display().to_string(),
+                    &ckpt::spec_hash(&spec),
+                ) {
+                    Ok(ck) => Start::Resume(Box::new(ck)),
+                    Err(e) => {
+                        fail(format!("failed: cannot resume after a restart: {e}"));
+                        return Ok(());
+                    }
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Start::Again,
+            Err(e) => {
+                fail(format!(
+                    "failed: cannot resume after a restart: checkpoint {}: {e}",
+                    ck_path.display()
+                ));
+                return Ok(());
+            }
+        };
+        tracing::info!(job = %id, "resuming the job after a restart");
+        self.spawn_job(job, valid, rundir, cancel_rx, start);
+        Ok(())
+    }
+}
+
+/// How a job loop starts.
+enum Start {
+    /// A new job (with the report of a failure to write its run directory).
+    Fresh(Option<String>),
+    /// After a coordinator restart, from a checkpoint.
+    Resume(Box<Checkpoint>),
+    /// After a coordinator restart, with no checkpoint: from generation 0.
+    Again,
 }
 
 pub fn migration_to_pb(r: &MigrationRecord) -> pb::MigrationRecord {
@@ -339,6 +509,19 @@ struct Loop {
     /// Migrations of the last barrier, for the next event.
     fresh_migrations: Vec<MigrationRecord>,
     hypervolume_history: Vec<pb::HypervolumeSample>,
+    /// Vectors quarantined by the dispatcher, in the order met.
+    quarantined: Vec<pb::QuarantinedVector>,
+    /// Coordinator restarts this job went through, and the generation it last resumed from.
+    restarts: u32,
+    resumed_from: u64,
+    spec_hash: String,
+    /// Reports (run-directory write failures) for the next event's message.
+    warnings: Vec<String>,
+    /// Checkpoints written, total bytes, largest size (bytes) and total time (s).
+    ck_count: u64,
+    ck_bytes: u64,
+    ck_max_bytes: u64,
+    ck_time_s: f64,
 }
 
 enum Stop {
@@ -359,6 +542,14 @@ impl Loop {
             .iter()
             .map(migration_to_pb)
             .collect();
+        let mut message = message;
+        for w in std::mem::take(&mut self.warnings) {
+            message = if message.is_empty() {
+                w
+            } else {
+                format!("{message}; {w}")
+            };
+        }
         let wall = self.start.elapsed().as_secs_f64();
         let ev = pb::ProgressEvent {
             job_id: self.job.id.clone(),
@@ -395,7 +586,14 @@ impl Loop {
     }
 
     /// Evaluates one round of asks (every island that has not completed `target` generations).
-    async fn round(&mut self, islands: &mut [IslandRun], target: Option<u64>) -> Result<(), Stop> {
+    /// `generation` is the generation the batch works on (0 = the initial population), as
+    /// recorded for quarantined vectors.
+    async fn round(
+        &mut self,
+        islands: &mut [IslandRun],
+        target: Option<u64>,
+        generation: u64,
+    ) -> Result<(), Stop> {
         let mut asked: Vec<(usize, Vec<Vec<f64>>)> = Vec::new();
         for (i, isl) in islands.iter_mut().enumerate() {
             let behind = match target {
@@ -451,31 +649,141 @@ impl Loop {
                 other => Stop::Failed(other.to_string()),
             })?;
         self.dispatch_time_s += t0.elapsed().as_secs_f64();
-        let n_raw = self.valid.info.raw_names.len();
-        let exprs = &self.valid.stages[self.stage].exprs;
-        let mut k = 0;
+        let mut outcomes = outcomes.into_iter();
         for (i, batch) in asked {
-            let isl = &mut islands[i];
             let mut out = Vec::with_capacity(batch.len());
-            for _ in 0..batch.len() {
-                let (raw, feasible) = match &outcomes[k] {
-                    EvalOutcome::Ok { raw, feasible } => (raw.clone(), *feasible),
-                    EvalOutcome::Err(e) | EvalOutcome::Quarantined { reason: e, .. } => {
-                        self.failed_evaluations += 1;
-                        if self.failed_evaluations <= 5 {
-                            tracing::warn!(job = %self.job.id, error = %e, "evaluation failed; penalised");
-                        }
-                        (vec![FAILED_RAW_VALUE; n_raw], false)
-                    }
-                };
-                k += 1;
-                out.push((raw, feasible));
+            for x in &batch {
+                let o = outcomes
+                    .next()
+                    .unwrap_or_else(|| EvalOutcome::Err("no outcome for the vector".into()));
+                out.push(self.outcome_raw(o, i, generation, x)?);
             }
             self.evaluations += out.len() as u64;
-            arch::tell_raw(isl, batch, out, exprs)
+            let exprs = &self.valid.stages[self.stage].exprs;
+            arch::tell_raw(&mut islands[i], batch, out, exprs)
                 .map_err(|e| Stop::Failed(format!("island {i}: tell: {e}")))?;
         }
         Ok(())
+    }
+
+    /// The raw vector of one dispatch outcome: a failed evaluation gets the penalty vector
+    /// ([`FAILED_RAW_VALUE`], infeasible); a quarantined vector is recorded (island,
+    /// generation, x, attempts, reason) and gets the penalty with `on_poison = "worst"`, or
+    /// ends the job with `on_poison = "fail"`.
+    fn outcome_raw(
+        &mut self,
+        o: EvalOutcome,
+        island: usize,
+        generation: u64,
+        x: &[f64],
+    ) -> Result<(Vec<f64>, bool), Stop> {
+        let n_raw = self.valid.info.raw_names.len();
+        match o {
+            EvalOutcome::Ok { raw, feasible } => Ok((raw, feasible)),
+            EvalOutcome::Err(e) => {
+                self.failed_evaluations += 1;
+                if self.failed_evaluations <= 5 {
+                    tracing::warn!(job = %self.job.id, error = %e, "evaluation failed; penalised");
+                }
+                Ok((vec![FAILED_RAW_VALUE; n_raw], false))
+            }
+            EvalOutcome::Quarantined { attempts, reason } => {
+                tracing::error!(job = %self.job.id, island, generation, ?x, attempts, %reason, "decision vector quarantined");
+                self.quarantined.push(pb::QuarantinedVector {
+                    island: island as u32,
+                    generation: generation as u32,
+                    x: x.to_vec(),
+                    attempts,
+                    reason: reason.clone(),
+                });
+                match self.valid.on_poison {
+                    OnPoison::Worst => {
+                        self.failed_evaluations += 1;
+                        Ok((vec![FAILED_RAW_VALUE; n_raw], false))
+                    }
+                    OnPoison::Fail => Err(Stop::Failed(format!(
+                        "decision vector x = {x:?} of island {island}, generation {generation}, was quarantined after {attempts} attempts: {reason} (on_poison = \"fail\")"
+                    ))),
+                }
+            }
+        }
+    }
+
+    /// Writes the checkpoint of the boundary after generation `completed` (sync mode).
+    fn checkpoint(&mut self, islands: &[IslandRun], completed: u64) {
+        let t0 = Instant::now();
+        let ck = Checkpoint {
+            format_version: ckpt::FORMAT_VERSION,
+            spec_hash: self.spec_hash.clone(),
+            job_id: self.job.id.clone(),
+            generation: completed,
+            stage: self.stage,
+            evaluations: self.evaluations,
+            failed_evaluations: self.failed_evaluations,
+            wall_time_s: self.start.elapsed().as_secs_f64(),
+            dispatch_time_s: self.dispatch_time_s,
+            restarts: self.restarts,
+            reference: self.reference.clone(),
+            islands: islands.iter().map(ckpt::IslandCheckpoint::of).collect(),
+            migrator: self.migrator.state(),
+            migrations: self.migrations.clone(),
+            hypervolume_history: self
+                .hypervolume_history
+                .iter()
+                .map(ckpt::hv_from_pb)
+                .collect(),
+            quarantined: self
+                .quarantined
+                .iter()
+                .map(ckpt::quarantined_from_pb)
+                .collect(),
+        };
+        let bytes = ck.to_bytes();
+        match self.rundir.write_checkpoint(&bytes) {
+            Ok(()) => {
+                let dt = t0.elapsed().as_secs_f64();
+                self.ck_count += 1;
+                self.ck_bytes += bytes.len() as u64;
+                self.ck_max_bytes = self.ck_max_bytes.max(bytes.len() as u64);
+                self.ck_time_s += dt;
+                tracing::debug!(job = %self.job.id, generation = completed, bytes = bytes.len(), ms = dt * 1e3, "checkpoint written");
+            }
+            Err(first) => {
+                if let Some(w) = first {
+                    self.job.lock().storage_warning = Some(w.clone());
+                    self.warnings.push(w);
+                }
+            }
+        }
+    }
+
+    /// Restores a checkpoint into the loop; returns the islands and the generation to continue
+    /// after.
+    fn restore(&mut self, ck: Checkpoint) -> Result<(Vec<IslandRun>, u64), String> {
+        let path = self
+            .rundir
+            .path()
+            .join(ckpt::FILE_NAME)
+            .display()
+            .to_string();
+        let islands = ck.islands(&self.valid, &path).map_err(|e| e.to_string())?;
+        self.migrator
+            .restore_state(ck.migrator, &self.valid, ck.stage)
+            .map_err(|e| format!("checkpoint {path}: {e}"))?;
+        self.stage = ck.stage;
+        self.evaluations = ck.evaluations;
+        self.failed_evaluations = ck.failed_evaluations;
+        self.dispatch_time_s = ck.dispatch_time_s;
+        self.start = Instant::now()
+            .checked_sub(std::time::Duration::from_secs_f64(ck.wall_time_s.max(0.0)))
+            .unwrap_or_else(Instant::now);
+        self.restarts = ck.restarts + 1;
+        self.resumed_from = ck.generation;
+        self.reference = ck.reference;
+        self.migrations = ck.migrations;
+        self.hypervolume_history = ck.hypervolume_history.iter().map(ckpt::hv_to_pb).collect();
+        self.quarantined = ck.quarantined.iter().map(ckpt::quarantined_to_pb).collect();
+        Ok((islands, ck.generation))
     }
 
     /// Re-scores every island with the current stage's objectives (no re-evaluation).
@@ -483,21 +791,18 @@ impl Loop {
         arch::switch_stage(islands, &self.valid.stages[self.stage].exprs).map_err(Stop::Failed)
     }
 
-    /// Raw vectors of dispatch outcomes; failures get the penalty vector.
-    fn outcomes_to_raw(&mut self, outcomes: Vec<EvalOutcome>) -> Vec<(Vec<f64>, bool)> {
-        let n_raw = self.valid.info.raw_names.len();
+    /// Raw vectors of an island's dispatch outcomes ([`Loop::outcome_raw`]).
+    fn outcomes_to_raw(
+        &mut self,
+        outcomes: Vec<EvalOutcome>,
+        island: usize,
+        generation: u64,
+        xs: &[Vec<f64>],
+    ) -> Result<Vec<(Vec<f64>, bool)>, Stop> {
         outcomes
             .into_iter()
-            .map(|o| match o {
-                EvalOutcome::Ok { raw, feasible } => (raw, feasible),
-                EvalOutcome::Err(e) | EvalOutcome::Quarantined { reason: e, .. } => {
-                    self.failed_evaluations += 1;
-                    if self.failed_evaluations <= 5 {
-                        tracing::warn!(job = %self.job.id, error = %e, "evaluation failed; penalised");
-                    }
-                    (vec![FAILED_RAW_VALUE; n_raw], false)
-                }
-            })
+            .zip(xs)
+            .map(|(o, x)| self.outcome_raw(o, island, generation, x))
             .collect()
     }
 
@@ -514,7 +819,7 @@ impl Loop {
             None,
             "started (async mode: not reproducible)".into(),
         );
-        if let Err(s) = self.round(islands, None).await {
+        if let Err(s) = self.round(islands, None, 0).await {
             return s;
         }
         self.reference = self.reference_for_stage(islands);
@@ -581,7 +886,19 @@ impl Loop {
                     continue;
                 }
             };
-            let out = self.outcomes_to_raw(outcomes);
+            let working = if islands[i].algo.population().is_empty() {
+                0
+            } else {
+                islands[i].algo.generation() + 1
+            };
+            let out = match self.outcomes_to_raw(outcomes, i, working, &xs) {
+                Ok(o) => o,
+                Err(s) => {
+                    ending = Some(s);
+                    tasks.abort_all();
+                    continue;
+                }
+            };
             self.evaluations += out.len() as u64;
             let before = islands[i].algo.generation();
             if let Err(e) = arch::tell_raw(&mut islands[i], xs, out, &self.valid.stages[0].exprs) {
@@ -640,28 +957,53 @@ impl Loop {
         ending.unwrap_or_else(|| Stop::Done(format!("{generations} generations (async mode)")))
     }
 
-    async fn run(&mut self, islands: &mut [IslandRun]) -> Stop {
+    /// The sync loop. With `resumed = Some(g)` the islands and the loop's state come from
+    /// the checkpoint of the boundary after generation `g` (its event and hypervolume sample
+    /// were already made), else from scratch.
+    async fn run(&mut self, islands: &mut [IslandRun], resumed: Option<u64>) -> Stop {
         if self.valid.archipelago.asynchronous {
             return self.run_async(islands).await;
         }
         let stop = self.valid.spec.stop.clone();
         let generations = u64::from(stop.generations);
-        self.event(pb::JobState::Running, 0, None, "started".into());
-        // Initial populations.
-        if let Err(s) = self.round(islands, None).await {
-            return s;
-        }
-        self.reference = self.reference_for_stage(islands);
-        let mut completed = 0u64;
-        loop {
+        let mut completed;
+        let mut sample = true;
+        if let Some(g) = resumed {
+            completed = g;
+            sample = false;
             let m = metrics(islands, &self.reference);
-            self.hypervolume_history.push(pb::HypervolumeSample {
-                generation: completed as u32,
-                stage: self.stage as u32,
-                union: m.hypervolume,
-                islands: m.islands.iter().map(|i| i.hypervolume).collect(),
-            });
-            self.event(pb::JobState::Running, completed, Some(&m), String::new());
+            let msg = format!(
+                "resumed from the checkpoint of generation {g} after a coordinator restart (restart {})",
+                self.restarts
+            );
+            tracing::info!(job = %self.job.id, "{msg}");
+            self.event(pb::JobState::Running, g, Some(&m), msg);
+        } else {
+            let msg = if self.restarts > 0 {
+                "started again from generation 0 after a coordinator restart (no checkpoint)"
+            } else {
+                "started"
+            };
+            self.event(pb::JobState::Running, 0, None, msg.into());
+            // Initial populations.
+            if let Err(s) = self.round(islands, None, 0).await {
+                return s;
+            }
+            self.reference = self.reference_for_stage(islands);
+            completed = 0;
+        }
+        loop {
+            if sample {
+                let m = metrics(islands, &self.reference);
+                self.hypervolume_history.push(pb::HypervolumeSample {
+                    generation: completed as u32,
+                    stage: self.stage as u32,
+                    union: m.hypervolume,
+                    islands: m.islands.iter().map(|i| i.hypervolume).collect(),
+                });
+                self.event(pb::JobState::Running, completed, Some(&m), String::new());
+            }
+            sample = true;
             if completed >= generations {
                 return Stop::Done(format!("{generations} generations"));
             }
@@ -679,27 +1021,42 @@ impl Loop {
             if *self.cancel.borrow() {
                 return Stop::Cancelled;
             }
+            self.checkpoint(islands, completed);
             let target = completed + 1;
             while islands.iter().any(|i| i.algo.generation() < target) {
-                if let Err(s) = self.round(islands, Some(target)).await {
+                if let Err(s) = self.round(islands, Some(target), target).await {
                     return s;
                 }
             }
             completed = target;
             let st = self.valid.stage_at(completed);
             if st != self.stage {
+                let prev = self.stage;
                 self.stage = st;
                 if let Err(s) = self.switch_stage(islands) {
                     return s;
+                }
+                let shrunk = match arch::apply_shrink(islands, &self.valid, prev, st) {
+                    Ok(m) => m,
+                    Err(e) => return Stop::Failed(e),
+                };
+                if shrunk.is_some() {
+                    // Evaluate the re-initialised slots before any migration.
+                    if let Err(s) = self.round(islands, None, completed).await {
+                        return s;
+                    }
                 }
                 if let Some(m) = &self.valid.stages[st].migration {
                     self.migrator.set_policy(m.clone());
                 }
                 self.reference = self.reference_for_stage(islands);
-                let msg = format!(
+                let mut msg = format!(
                     "stage {st}: objectives {:?} from generation {completed}",
                     self.valid.stages[st].names
                 );
+                if let Some(sm) = shrunk {
+                    msg = format!("{msg}; {sm}");
+                }
                 tracing::info!(job = %self.job.id, "{msg}");
                 self.event(pb::JobState::Running, completed, None, msg);
             }
@@ -784,10 +1141,10 @@ impl Loop {
             migrations: self.migrations.iter().map(migration_to_pb).collect(),
             hypervolume_history: self.hypervolume_history.clone(),
             reproducible: !self.valid.archipelago.asynchronous,
-            quarantined: vec![],
+            quarantined: self.quarantined.clone(),
             dispatch: Some(self.dopts.stats.to_pb()),
-            restarts: 0,
-            resumed_from_generation: 0,
+            restarts: self.restarts,
+            resumed_from_generation: self.resumed_from as u32,
         }
     }
 }
@@ -799,6 +1156,7 @@ async fn run_job(
     mut dopts: DispatchOptions,
     rundir: RunDir,
     cancel: watch::Receiver<bool>,
+    start: Start,
 ) {
     dopts.n_raw = valid.info.raw_names.len();
     dopts.stats = Arc::new(crate::dispatch::DispatchStats::default());
@@ -817,6 +1175,7 @@ async fn run_job(
         }
     };
     let migrator = Migrator::new(valid.archipelago.clone(), valid.spec.seed);
+    let spec_hash = ckpt::spec_hash(&valid.spec);
     let mut lp = Loop {
         job: job.clone(),
         valid,
@@ -834,8 +1193,56 @@ async fn run_job(
         migrations: Vec::new(),
         fresh_migrations: Vec::new(),
         hypervolume_history: Vec::new(),
+        quarantined: Vec::new(),
+        restarts: 0,
+        resumed_from: 0,
+        spec_hash,
+        warnings: Vec::new(),
+        ck_count: 0,
+        ck_bytes: 0,
+        ck_max_bytes: 0,
+        ck_time_s: 0.0,
     };
-    let stop = lp.run(&mut islands).await;
+    let mut resumed = None;
+    match start {
+        Start::Fresh(warning) => {
+            if let Some(w) = warning {
+                job.lock().storage_warning = Some(w.clone());
+                lp.warnings.push(w);
+            }
+        }
+        Start::Again => lp.restarts = 1,
+        Start::Resume(ck) => {
+            if lp.valid.archipelago.asynchronous {
+                // Async jobs are never checkpointed; a checkpoint here is not ours to trust.
+                lp.restarts = 1;
+            } else {
+                match lp.restore(*ck) {
+                    Ok((isl, g)) => {
+                        islands = isl;
+                        resumed = Some(g);
+                    }
+                    Err(e) => {
+                        let message = format!("failed: cannot resume after a restart: {e}");
+                        tracing::error!(job = %job.id, "{message}");
+                        let result = pb::JobResult {
+                            job_id: job.id.clone(),
+                            state: pb::JobState::Failed as i32,
+                            message: message.clone(),
+                            run_dir: rundir.path().display().to_string(),
+                            spec: Some(pb::JobSpec::from(&lp.valid.spec)),
+                            ..Default::default()
+                        };
+                        let _ = rundir.write_result(&result);
+                        job.lock().result = Some(result);
+                        lp.event(pb::JobState::Failed, 0, None, message);
+                        return;
+                    }
+                }
+            }
+        }
+    }
+    let stop = lp.run(&mut islands, resumed).await;
     let (state, message) = match stop {
         Stop::Done(m) => (pb::JobState::Succeeded, format!("finished: {m}")),
         Stop::Cancelled => (pb::JobState::Cancelled, "cancelled".to_string()),
@@ -852,8 +1259,24 @@ async fn run_job(
         wall,
         if wall > 0.0 { 100.0 * coordinator_s / wall } else { 0.0 }
     );
+    let mut message = message;
+    if lp.ck_count > 0 {
+        message = format!(
+            "{message}; {} checkpoints, mean {:.1} kB, max {:.1} kB, mean {:.2} ms",
+            lp.ck_count,
+            lp.ck_bytes as f64 / lp.ck_count as f64 / 1e3,
+            lp.ck_max_bytes as f64 / 1e3,
+            lp.ck_time_s / lp.ck_count as f64 * 1e3
+        );
+    }
+    if let Some(f) = rundir.failure_summary() {
+        message = format!("{message}; {f}; the result is served from memory");
+    }
     let result = lp.result(&islands, state, message.clone());
-    rundir.write_result(&result);
+    if let Some(w) = rundir.write_result(&result) {
+        job.lock().storage_warning = Some(w.clone());
+        lp.warnings.push(w);
+    }
     let generation = result.generations;
     {
         let mut s = job.lock();

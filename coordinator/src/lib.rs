@@ -10,6 +10,8 @@
 pub mod algo;
 pub mod archipelago;
 pub mod ascent_problem;
+pub mod auth;
+pub mod checkpoint;
 pub mod dispatch;
 pub mod error;
 pub mod jobs;
@@ -19,3 +21,4 @@ pub mod problem;
 pub mod rundir;
 pub mod server;
 pub mod spec;
+pub mod tls;

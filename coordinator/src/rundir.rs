@@ -1,19 +1,46 @@
 //! The run directory of a job: `spec.toml` and `spec.json` (the submitted spec),
-//! `events.jsonl` (one progress event per line), and at the end `result.json`, `front.csv`
-//! (the non-dominated set) and `population-<island>.csv` (final populations). Write failures
-//! are logged, never fatal to the job.
+//! `events.jsonl` (one progress event per line), `checkpoint.json` (sync mode, rewritten at
+//! every generation boundary, [`crate::checkpoint`]), and at the end `result.json`, `result.pb`
+//! (the protobuf result, served by GetResult after a restart), `front.csv` (the non-dominated
+//! set) and `population-<island>.csv` (final populations).
+//!
+//! Write failures (disk full, an unwritable or vanished directory) are never fatal to the job:
+//! the first failure of each file kind is logged as an error and reported once through
+//! [`RunDir`]'s return values (the job loop puts it into a progress event, the job summary
+//! and the result message); later failures of the same kind are counted.
 
-use crate::error::Error;
-use crate::spec::JobSpec;
 use ascent_proto::pb;
+use prost::Message;
 use serde_json::json;
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 /// A job's run directory.
 #[derive(Debug, Clone)]
 pub struct RunDir {
     path: PathBuf,
+    /// Write failures by file kind: (count, first error).
+    failures: Arc<Mutex<BTreeMap<&'static str, (u64, String)>>>,
+}
+
+/// Writes `bytes` to `dir/name` atomically: a temporary file in `dir`, fsync, rename over
+/// `name`, fsync of the directory.
+pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = dir.join(format!(".{name}.tmp"));
+    let r = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, dir.join(name))?;
+        std::fs::File::open(dir)?.sync_all()
+    })();
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    r
 }
 
 /// JSON form of a progress event (also printed by `ascent watch --json`).
@@ -133,6 +160,7 @@ pub fn write_result_files(dir: &Path, r: &pb::JobResult) -> std::io::Result<()> 
         .collect();
     let text = serde_json::to_string_pretty(&pops).map_err(std::io::Error::other)?;
     std::fs::write(dir.join("populations.json"), text)?;
+    write_atomic(dir, RESULT_PB, &r.encode_to_vec())?;
     for p in &r.populations {
         std::fs::write(
             dir.join(format!("population-{}.csv", p.island)),
@@ -142,40 +170,103 @@ pub fn write_result_files(dir: &Path, r: &pb::JobResult) -> std::io::Result<()> 
     Ok(())
 }
 
+/// File name of the protobuf result.
+pub const RESULT_PB: &str = "result.pb";
+
+/// Reads `dir/result.pb` (a finished job's result), if it is there and decodes.
+pub fn load_result(dir: &Path) -> Option<pb::JobResult> {
+    let bytes = std::fs::read(dir.join(RESULT_PB)).ok()?;
+    pb::JobResult::decode(bytes.as_slice()).ok()
+}
+
 impl RunDir {
-    /// Creates `root/id` and writes the spec.
-    pub fn create(root: &Path, id: &str, spec: &JobSpec) -> Result<Self, Error> {
-        let path = root.join(id);
-        let io = |e: std::io::Error| Error::Internal(format!("run dir {}: {e}", path.display()));
-        std::fs::create_dir_all(&path).map_err(io)?;
-        let toml = toml::to_string_pretty(spec).map_err(|e| Error::Internal(e.to_string()))?;
-        std::fs::write(path.join("spec.toml"), toml).map_err(io)?;
-        let json =
-            serde_json::to_string_pretty(spec).map_err(|e| Error::Internal(e.to_string()))?;
-        std::fs::write(path.join("spec.json"), json).map_err(io)?;
-        Ok(Self { path })
+    /// Creates `root/id` and writes the spec (`spec.toml`, `spec.json`). A failure does not
+    /// stop the job (it runs in memory): the directory is returned with the failure recorded
+    /// and its message.
+    pub fn create(root: &Path, id: &str, spec: &crate::spec::JobSpec) -> (Self, Option<String>) {
+        let dir = Self::open(root.join(id));
+        let r = (|| -> std::io::Result<()> {
+            std::fs::create_dir_all(&dir.path)?;
+            let toml = toml::to_string_pretty(spec).map_err(std::io::Error::other)?;
+            std::fs::write(dir.path.join("spec.toml"), toml)?;
+            let json = serde_json::to_string_pretty(spec).map_err(std::io::Error::other)?;
+            std::fs::write(dir.path.join("spec.json"), json)
+        })();
+        let warning = r.err().and_then(|e| dir.note("spec", e.to_string()));
+        (dir, warning)
+    }
+
+    /// An existing run directory (a job resumed after a restart).
+    pub fn open(path: PathBuf) -> Self {
+        Self {
+            path,
+            failures: Arc::new(Mutex::new(BTreeMap::new())),
+        }
     }
 
     pub fn path(&self) -> &Path {
         &self.path
     }
 
-    pub fn append_event(&self, e: &pb::ProgressEvent) {
+    /// Records a failed write of `what`; returns the report message the first time `what`
+    /// fails (logged as an error), `None` after (logged at debug level).
+    fn note(&self, what: &'static str, err: String) -> Option<String> {
+        let mut f = self.failures.lock().unwrap_or_else(|p| p.into_inner());
+        let e = f.entry(what).or_insert((0, err.clone()));
+        e.0 += 1;
+        if e.0 == 1 {
+            tracing::error!(dir = %self.path.display(), "run directory write failed ({what}): {err}; the job continues in memory");
+            Some(format!(
+                "run directory write failed ({what} in {}): {err}; the job continues in memory",
+                self.path.display()
+            ))
+        } else {
+            tracing::debug!(dir = %self.path.display(), "run directory write failed again ({what}): {err}");
+            None
+        }
+    }
+
+    /// Summary of every write failure so far (`None` if there was none).
+    pub fn failure_summary(&self) -> Option<String> {
+        let f = self.failures.lock().unwrap_or_else(|p| p.into_inner());
+        if f.is_empty() {
+            return None;
+        }
+        let parts: Vec<String> = f
+            .iter()
+            .map(|(what, (n, first))| format!("{what}: {n} failed (first: {first})"))
+            .collect();
+        Some(format!(
+            "run directory {} write failures: {}",
+            self.path.display(),
+            parts.join("; ")
+        ))
+    }
+
+    /// Appends an event to `events.jsonl`; returns the report message of a first failure.
+    pub fn append_event(&self, e: &pb::ProgressEvent) -> Option<String> {
         let line = event_json(e).to_string();
         let r = std::fs::OpenOptions::new()
             .create(true)
             .append(true)
             .open(self.path.join("events.jsonl"))
             .and_then(|mut f| writeln!(f, "{line}"));
-        if let Err(err) = r {
-            tracing::warn!(dir = %self.path.display(), "cannot append event: {err}");
-        }
+        r.err()
+            .and_then(|err| self.note("events.jsonl", err.to_string()))
     }
 
-    pub fn write_result(&self, r: &pb::JobResult) {
-        if let Err(err) = write_result_files(&self.path, r) {
-            tracing::warn!(dir = %self.path.display(), "cannot write result: {err}");
-        }
+    /// Writes the checkpoint atomically. `Err` carries the report message of a first failure
+    /// (or `None` for a repeated one).
+    pub fn write_checkpoint(&self, bytes: &[u8]) -> Result<(), Option<String>> {
+        write_atomic(&self.path, crate::checkpoint::FILE_NAME, bytes)
+            .map_err(|err| self.note("checkpoint", err.to_string()))
+    }
+
+    /// Writes the result files; returns the report message of a first failure.
+    pub fn write_result(&self, r: &pb::JobResult) -> Option<String> {
+        write_result_files(&self.path, r)
+            .err()
+            .and_then(|err| self.note("result", err.to_string()))
     }
 }
 

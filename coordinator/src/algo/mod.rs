@@ -195,6 +195,63 @@ pub trait Algorithm: Send {
     /// Full state (parameters, population, RNG, memory) for checkpoints: [`restore`] continues
     /// bit-identically.
     fn state(&self) -> serde_json::Value;
+    /// Restarts the island inside new `bounds` (a bounds-shrinking stage, thesis approach 4):
+    /// the bounds are replaced, the archive (tabu list, external population) is emptied,
+    /// population slot 0 becomes `centre` and every other slot is re-initialised with a
+    /// uniform random vector in the new bounds, drawn from the algorithm's own generator in slot
+    /// order. Until the next ask/tell (which evaluates the re-initialised slots without
+    /// completing a generation) those slots hold copies of `centre`, so the population is
+    /// always inside the bounds. Queued best-kill refills are dropped. The generation counter
+    /// is kept. Refused while an ask awaits its tell, for bounds of another dimension, or for a
+    /// centre outside the bounds or with the wrong objective count.
+    fn restart_within(&mut self, bounds: Bounds, centre: Individual) -> Result<(), AlgoError>;
+}
+
+/// Checks the arguments of [`Algorithm::restart_within`] and builds the new population (slot
+/// 0 the centre, the others copies of it) and the refill queue (fresh vectors for slots
+/// `1..pop_size` from `rng`).
+pub(crate) fn restart_plan(
+    busy: bool,
+    old: &Bounds,
+    bounds: &Bounds,
+    centre: &Individual,
+    n_obj: usize,
+    pop_size: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<(Vec<Individual>, Vec<(usize, Vec<f64>)>), AlgoError> {
+    if busy {
+        return Err(AlgoError::Busy("restart_within"));
+    }
+    if pop_size < 2 {
+        return Err(AlgoError::InvalidParameter {
+            field: "population".into(),
+            message: format!(
+                "a restart keeps the centre and needs at least 2 members, got {pop_size}"
+            ),
+        });
+    }
+    bounds
+        .validate()
+        .map_err(|e| AlgoError::InvalidBounds(e.to_string()))?;
+    if bounds.dim() != old.dim() {
+        return Err(AlgoError::InvalidBounds(format!(
+            "new bounds have dimension {}, the problem has {}",
+            bounds.dim(),
+            old.dim()
+        )));
+    }
+    check_migrants(std::slice::from_ref(centre), bounds, n_obj).map_err(|e| match e {
+        AlgoError::InvalidMigrant { message, .. } => AlgoError::InvalidParameter {
+            field: "centre".into(),
+            message,
+        },
+        other => other,
+    })?;
+    let pop = vec![centre.clone(); pop_size];
+    let refill = (1..pop_size)
+        .map(|i| (i, operators::random_vector(bounds, rng)))
+        .collect();
+    Ok((pop, refill))
 }
 
 /// Builds an algorithm for a problem with `bounds` and `n_obj` objectives.

@@ -691,6 +691,26 @@ impl Algorithm for Moead {
     fn state(&self) -> serde_json::Value {
         serde_json::to_value(self).expect("MOEA/D state is plain data with finite numbers")
     }
+
+    /// As the trait says; the ideal point restarts at the centre's fitness, the external
+    /// population at the centre, and a sequential generation must be complete (cursor 0).
+    fn restart_within(&mut self, bounds: Bounds, centre: Individual) -> Result<(), AlgoError> {
+        let (pop, refill) = super::restart_plan(
+            self.pending.is_some() || !self.initialised || self.cursor != 0,
+            &self.bounds,
+            &bounds,
+            &centre,
+            self.n_obj,
+            self.pop_size,
+            &mut self.rng,
+        )?;
+        self.bounds = bounds;
+        self.ideal = centre.f.clone();
+        self.pop = pop;
+        self.refill = refill;
+        self.ep = vec![centre];
+        Ok(())
+    }
 }
 
 #[cfg(test)]

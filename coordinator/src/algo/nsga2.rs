@@ -506,4 +506,21 @@ impl Algorithm for Nsga2 {
     fn state(&self) -> serde_json::Value {
         serde_json::to_value(self).expect("NSGA-II state is plain data with finite numbers")
     }
+
+    fn restart_within(&mut self, bounds: Bounds, centre: Individual) -> Result<(), AlgoError> {
+        let (pop, refill) = super::restart_plan(
+            self.pending.is_some() || !self.initialised,
+            &self.bounds,
+            &bounds,
+            &centre,
+            self.n_obj,
+            self.pop_size,
+            &mut self.rng,
+        )?;
+        self.bounds = bounds;
+        self.pop = pop;
+        self.refill = refill;
+        self.tabu.clear();
+        Ok(())
+    }
 }

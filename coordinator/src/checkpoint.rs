@@ -1,0 +1,289 @@
+//! Job checkpoints (docs/jobs.md, "Checkpoints and restart"): everything a sync-mode job loop
+//! needs to continue bit for bit from a generation boundary, written into the job's run
+//! directory as `checkpoint.json` (temporary file, fsync, rename, fsync of the directory).
+//!
+//! A checkpoint starts with its [`FORMAT_VERSION`] and the [`spec_hash`] of the job's spec. On
+//! load both are checked *before* the rest is parsed: a checkpoint of another format or of
+//! another spec is refused with [`CheckpointError::Version`] or [`CheckpointError::SpecHash`],
+//! never misread. Floats round-trip bit-exactly: serde_json is built with `float_roundtrip`
+//! and writes shortest round-trip decimals; raw objective vectors (which may hold any finite
+//! or non-finite value) are stored as IEEE-754 bit patterns.
+
+use crate::algo::{self, Algorithm};
+use crate::archipelago::{IslandRun, MigrationRecord, MigratorState};
+use crate::spec::{JobSpec, ValidJob};
+use ascent_proto::pb;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+/// Format of [`Checkpoint`]; bump on any change of its fields or of an algorithm's state.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// File name of a job's checkpoint in its run directory.
+pub const FILE_NAME: &str = "checkpoint.json";
+
+/// Why a checkpoint cannot be used.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum CheckpointError {
+    #[error("checkpoint {path}: cannot read: {message}")]
+    Io { path: String, message: String },
+    #[error("checkpoint {path}: format version {found} is not this coordinator's version {expected}; refusing to resume from it")]
+    Version {
+        path: String,
+        found: String,
+        expected: u32,
+    },
+    #[error("checkpoint {path}: spec hash {found} does not match the job's spec (hash {expected}); refusing to resume from it")]
+    SpecHash {
+        path: String,
+        found: String,
+        expected: String,
+    },
+    #[error("checkpoint {path}: unreadable: {message}")]
+    Parse { path: String, message: String },
+    #[error("checkpoint {path}: inconsistent with the job: {message}")]
+    Invalid { path: String, message: String },
+}
+
+/// SHA-256 (hex) of the spec's canonical JSON (serde_json value, object keys sorted).
+pub fn spec_hash(spec: &JobSpec) -> String {
+    let v = serde_json::to_value(spec).unwrap_or(serde_json::Value::Null);
+    let text = canonical(&v);
+    let d = Sha256::digest(text.as_bytes());
+    d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Compact JSON with object keys sorted at every level.
+fn canonical(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Object(m) => {
+            let mut keys: Vec<&String> = m.keys().collect();
+            keys.sort();
+            let body: Vec<String> = keys
+                .iter()
+                .map(|k| {
+                    format!(
+                        "{}:{}",
+                        serde_json::Value::String((*k).clone()),
+                        canonical(&m[*k])
+                    )
+                })
+                .collect();
+            format!("{{{}}}", body.join(","))
+        }
+        serde_json::Value::Array(a) => {
+            let body: Vec<String> = a.iter().map(canonical).collect();
+            format!("[{}]", body.join(","))
+        }
+        other => other.to_string(),
+    }
+}
+
+/// One raw evaluation of an island: decision vector, raw objective bits, feasibility.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RawEntry {
+    pub x: Vec<f64>,
+    pub raw_bits: Vec<u64>,
+    pub feasible: bool,
+}
+
+/// One island: the algorithm's full state and the raw evaluations of its members.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IslandCheckpoint {
+    pub algorithm: serde_json::Value,
+    pub raw: Vec<RawEntry>,
+}
+
+/// A hypervolume sample (pb::HypervolumeSample).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HvSample {
+    pub generation: u32,
+    pub stage: u32,
+    pub union: f64,
+    pub islands: Vec<f64>,
+}
+
+/// A quarantined vector (pb::QuarantinedVector).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Quarantined {
+    pub island: u32,
+    pub generation: u32,
+    pub x: Vec<f64>,
+    pub attempts: u32,
+    pub reason: String,
+}
+
+/// The state of a sync-mode job at the boundary after generation `generation` (its stage
+/// switch and migration barrier done, its progress event sent).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub format_version: u32,
+    pub spec_hash: String,
+    pub job_id: String,
+    /// Completed generations.
+    pub generation: u64,
+    pub stage: usize,
+    pub evaluations: u64,
+    pub failed_evaluations: u64,
+    /// Wall time and dispatch time so far (s), so that time limits and figures continue.
+    pub wall_time_s: f64,
+    pub dispatch_time_s: f64,
+    /// Restarts before this checkpoint was written.
+    pub restarts: u32,
+    pub reference: Vec<f64>,
+    pub islands: Vec<IslandCheckpoint>,
+    pub migrator: MigratorState,
+    pub migrations: Vec<MigrationRecord>,
+    pub hypervolume_history: Vec<HvSample>,
+    pub quarantined: Vec<Quarantined>,
+}
+
+impl IslandCheckpoint {
+    pub fn of(isl: &IslandRun) -> Self {
+        let mut raw: Vec<RawEntry> = isl
+            .raw
+            .iter()
+            .map(|(k, (r, feasible))| RawEntry {
+                x: k.iter().map(|b| f64::from_bits(*b)).collect(),
+                raw_bits: r.iter().map(|v| v.to_bits()).collect(),
+                feasible: *feasible,
+            })
+            .collect();
+        // Deterministic file contents (the map's order is not).
+        raw.sort_by(|a, b| {
+            let ka: Vec<u64> = a.x.iter().map(|v| v.to_bits()).collect();
+            let kb: Vec<u64> = b.x.iter().map(|v| v.to_bits()).collect();
+            ka.cmp(&kb)
+        });
+        Self {
+            algorithm: isl.algo.state(),
+            raw,
+        }
+    }
+}
+
+pub fn hv_to_pb(h: &HvSample) -> pb::HypervolumeSample {
+    pb::HypervolumeSample {
+        generation: h.generation,
+        stage: h.stage,
+        union: h.union,
+        islands: h.islands.clone(),
+    }
+}
+
+pub fn hv_from_pb(h: &pb::HypervolumeSample) -> HvSample {
+    HvSample {
+        generation: h.generation,
+        stage: h.stage,
+        union: h.union,
+        islands: h.islands.clone(),
+    }
+}
+
+pub fn quarantined_to_pb(q: &Quarantined) -> pb::QuarantinedVector {
+    pb::QuarantinedVector {
+        island: q.island,
+        generation: q.generation,
+        x: q.x.clone(),
+        attempts: q.attempts,
+        reason: q.reason.clone(),
+    }
+}
+
+pub fn quarantined_from_pb(q: &pb::QuarantinedVector) -> Quarantined {
+    Quarantined {
+        island: q.island,
+        generation: q.generation,
+        x: q.x.clone(),
+        attempts: q.attempts,
+        reason: q.reason.clone(),
+    }
+}
+
+impl Checkpoint {
+    /// JSON bytes of the checkpoint.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        serde_json::to_vec(self).unwrap_or_default()
+    }
+
+    /// Parses a checkpoint, checking the format version and the spec hash before anything
+    /// else. `path` only names the file in errors.
+    pub fn parse(bytes: &[u8], path: &str, expected_hash: &str) -> Result<Self, CheckpointError> {
+        let v: serde_json::Value =
+            serde_json::from_slice(bytes).map_err(|e| CheckpointError::Parse {
+                path: path.into(),
+                message: e.to_string(),
+            })?;
+        let version = v.get("format_version");
+        if version.and_then(|x| x.as_u64()) != Some(u64::from(FORMAT_VERSION)) {
+            return Err(CheckpointError::Version {
+                path: path.into(),
+                found: version
+                    .map(|x| x.to_string())
+                    .unwrap_or_else(|| "(none)".into()),
+                expected: FORMAT_VERSION,
+            });
+        }
+        let hash = v.get("spec_hash").and_then(|h| h.as_str()).unwrap_or("");
+        if hash != expected_hash {
+            return Err(CheckpointError::SpecHash {
+                path: path.into(),
+                found: hash.into(),
+                expected: expected_hash.into(),
+            });
+        }
+        serde_json::from_value(v).map_err(|e| CheckpointError::Parse {
+            path: path.into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Rebuilds the islands of `valid` from the checkpoint (each algorithm restored from its
+    /// state under the island's spec; checks island count and dimensions).
+    pub fn islands(&self, valid: &ValidJob, path: &str) -> Result<Vec<IslandRun>, CheckpointError> {
+        let invalid = |message: String| CheckpointError::Invalid {
+            path: path.into(),
+            message,
+        };
+        if self.islands.len() != valid.islands.len() {
+            return Err(invalid(format!(
+                "{} islands, the spec has {}",
+                self.islands.len(),
+                valid.islands.len()
+            )));
+        }
+        if self.stage >= valid.stages.len() {
+            return Err(invalid(format!(
+                "stage {} of a spec with {} stages",
+                self.stage,
+                valid.stages.len()
+            )));
+        }
+        let n_obj = valid.stages[self.stage].exprs.len();
+        let mut out = Vec::with_capacity(self.islands.len());
+        for (i, (ck, isl)) in self.islands.iter().zip(&valid.islands).enumerate() {
+            let a: Box<dyn Algorithm> = algo::restore(&isl.algorithm, &ck.algorithm)
+                .map_err(|e| invalid(format!("island {i}: {e}")))?;
+            if a.n_obj() != n_obj || a.bounds().dim() != valid.info.bounds.dim() {
+                return Err(invalid(format!(
+                    "island {i}: {} objectives in dimension {}, expected {n_obj} in {}",
+                    a.n_obj(),
+                    a.bounds().dim(),
+                    valid.info.bounds.dim()
+                )));
+            }
+            let mut run = IslandRun::new(a);
+            for e in &ck.raw {
+                run.raw.insert(
+                    crate::archipelago::key(&e.x),
+                    (
+                        e.raw_bits.iter().map(|b| f64::from_bits(*b)).collect(),
+                        e.feasible,
+                    ),
+                );
+            }
+            out.push(run);
+        }
+        Ok(out)
+    }
+}
