@@ -59,11 +59,55 @@ impl RawProblem for BenchmarkRaw {
     }
 }
 
+/// Checks job-given bounds field by field: errors name the entry, e.g.
+/// `problem.bounds.lower[3]: must be finite, got NaN`.
+pub fn check_bounds(field: &str, b: &Bounds) -> Result<(), SpecError> {
+    let e = |f: String, m: String| SpecError {
+        field: f,
+        message: m,
+    };
+    if b.lower.len() != b.upper.len() {
+        return Err(e(
+            format!("{field}.upper"),
+            format!(
+                "has {} entries but {field}.lower has {}: the bounds must have the same length",
+                b.upper.len(),
+                b.lower.len()
+            ),
+        ));
+    }
+    if b.lower.is_empty() {
+        return Err(e(
+            field.into(),
+            "dimension is 0: lower and upper are empty (omit bounds to use the problem's own)"
+                .into(),
+        ));
+    }
+    for (i, (&lo, &hi)) in b.lower.iter().zip(&b.upper).enumerate() {
+        if !lo.is_finite() {
+            return Err(e(
+                format!("{field}.lower[{i}]"),
+                format!("must be finite, got {lo}"),
+            ));
+        }
+        if !hi.is_finite() {
+            return Err(e(
+                format!("{field}.upper[{i}]"),
+                format!("must be finite, got {hi}"),
+            ));
+        }
+        if lo > hi {
+            return Err(e(
+                format!("{field}.lower[{i}]"),
+                format!("must be <= upper[{i}] = {hi}, got {lo}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn check_override(field: &str, own: &Bounds, given: &Bounds) -> Result<(), SpecError> {
-    given.validate().map_err(|e| SpecError {
-        field: field.into(),
-        message: e.to_string(),
-    })?;
+    check_bounds(field, given)?;
     if given.dim() != own.dim() {
         return Err(SpecError {
             field: field.into(),
@@ -128,7 +172,12 @@ pub fn build_problem(spec: &ProblemSpec) -> Result<Arc<dyn RawProblem>, SpecErro
                 names,
             }))
         }
-        (None, Some(a)) => crate::ascent_problem::build(a, spec.bounds.as_ref()),
+        (None, Some(a)) => {
+            if let Some(b) = &spec.bounds {
+                check_bounds("problem.bounds", b)?;
+            }
+            crate::ascent_problem::build(a, spec.bounds.as_ref())
+        }
     }
 }
 

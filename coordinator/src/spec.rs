@@ -347,9 +347,22 @@ impl JobSpec {
 
     /// Checks every field against the caps in `limits` and prepares the job; errors name the
     /// field.
-    pub fn validate_with(&self, _limits: &crate::limits::Limits) -> Result<ValidJob, SpecError> {
+    pub fn validate_with(&self, limits: &crate::limits::Limits) -> Result<ValidJob, SpecError> {
+        // The caps first: they are cheap, and a huge dimension or population must be refused
+        // before anything of that size is allocated.
+        self.check_caps(limits)?;
         let problem_pb = self.problem.to_pb();
         let info = problem::problem_info(&self.problem)?;
+        let dim = info.bounds.dim();
+        if dim > limits.max_dimension as usize {
+            return Err(err(
+                "problem",
+                format!(
+                    "the decision vector has dimension {dim}, must be <= {} (--max-dimension)",
+                    limits.max_dimension
+                ),
+            ));
+        }
         // Stages.
         let stages_in: Vec<StageSpec> = if self.stages.is_empty() {
             vec![StageSpec {
@@ -597,6 +610,134 @@ impl JobSpec {
             archipelago,
             on_poison,
         })
+    }
+}
+
+impl JobSpec {
+    /// The coordinator's caps ([`crate::limits::Limits`]) on sizes a job may ask for, checked
+    /// before the problem or any island is built. Errors name the field and the flag, e.g.
+    /// `archipelago.islands[0].population: must be <= 10000 (--max-population), got 20000`.
+    pub fn check_caps(&self, limits: &crate::limits::Limits) -> Result<(), SpecError> {
+        let arch = &self.archipelago;
+        let n_islands = arch.islands.len();
+        if n_islands > limits.max_islands as usize {
+            return Err(err(
+                "archipelago.islands",
+                format!(
+                    "must have <= {} islands (--max-islands), got {n_islands}",
+                    limits.max_islands
+                ),
+            ));
+        }
+        for (i, isl) in arch.islands.iter().enumerate() {
+            if isl.population > limits.max_population {
+                return Err(err(
+                    format!("archipelago.islands[{i}].population"),
+                    format!(
+                        "must be <= {} (--max-population), got {}",
+                        limits.max_population, isl.population
+                    ),
+                ));
+            }
+        }
+        // At most one edge per ordered pair of distinct islands (duplicates are refused later).
+        let max_edges = n_islands.saturating_mul(n_islands.saturating_sub(1));
+        if arch.edges.len() > max_edges {
+            return Err(err(
+                "archipelago.edges",
+                format!(
+                    "has {} edges, more than the {max_edges} distinct edges {n_islands} islands can have",
+                    arch.edges.len()
+                ),
+            ));
+        }
+        if self.stop.generations > limits.max_generations {
+            return Err(err(
+                "stop.generations",
+                format!(
+                    "must be <= {} (--max-generations), got {}",
+                    limits.max_generations, self.stop.generations
+                ),
+            ));
+        }
+        if self.stop.max_evaluations > limits.max_evaluations {
+            return Err(err(
+                "stop.max_evaluations",
+                format!(
+                    "must be <= {} (--max-evaluations), got {}",
+                    limits.max_evaluations, self.stop.max_evaluations
+                ),
+            ));
+        }
+        if self.stop.max_evaluations == 0 {
+            let total_pop: u128 = arch.islands.iter().map(|i| u128::from(i.population)).sum();
+            let budget = total_pop * (u128::from(self.stop.generations) + 1);
+            if budget > u128::from(limits.max_evaluations) {
+                return Err(err(
+                    "stop.generations",
+                    format!(
+                        "the job would make {budget} evaluations (islands' total population {total_pop} x (generations {} + 1)), must be <= {} (--max-evaluations); lower stop.generations or set stop.max_evaluations",
+                        self.stop.generations, limits.max_evaluations
+                    ),
+                ));
+            }
+        }
+        let max_dim = limits.max_dimension;
+        if let Some(b) = &self.problem.benchmark {
+            if b.dim > max_dim {
+                return Err(err(
+                    "problem.benchmark.dim",
+                    format!("must be <= {max_dim} (--max-dimension), got {}", b.dim),
+                ));
+            }
+            if b.n_obj > max_dim {
+                return Err(err(
+                    "problem.benchmark.n_obj",
+                    format!("must be <= {max_dim} (--max-dimension), got {}", b.n_obj),
+                ));
+            }
+        }
+        if let Some(a) = &self.problem.ascent {
+            let mut stack: Vec<(String, &serde_json::Value)> = a
+                .iter()
+                .map(|(k, v)| (format!("problem.ascent.{k}"), v))
+                .collect();
+            while let Some((path, v)) = stack.pop() {
+                match v {
+                    serde_json::Value::Object(m) => {
+                        stack.extend(m.iter().map(|(k, v)| (format!("{path}.{k}"), v)))
+                    }
+                    serde_json::Value::Array(xs) => stack.extend(
+                        xs.iter()
+                            .enumerate()
+                            .map(|(i, v)| (format!("{path}[{i}]"), v)),
+                    ),
+                    serde_json::Value::Number(n) if path.ends_with(".nodes") => {
+                        if n.as_f64().is_some_and(|n| n > f64::from(max_dim)) {
+                            return Err(err(
+                                path,
+                                format!("must be <= {max_dim} (--max-dimension), got {n}"),
+                            ));
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        if let Some(b) = &self.problem.bounds {
+            for (name, v) in [("lower", &b.lower), ("upper", &b.upper)] {
+                if v.len() > max_dim as usize {
+                    return Err(err(
+                        format!("problem.bounds.{name}"),
+                        format!(
+                            "has {} entries, must be <= {max_dim} (--max-dimension)",
+                            v.len()
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -1168,6 +1309,135 @@ mod tests {
         let e = bad.validate().unwrap_err();
         assert_eq!(e.field, "problem.ascent", "{e}");
         assert!(e.message.contains("warp_drive"), "{e}");
+    }
+
+    /// The caps of `Limits` (defaults documented in limits.rs and docs/reliability.md): each
+    /// refusal names the field and the flag that sets the cap.
+    #[test]
+    fn caps_refuse_oversized_jobs_naming_the_field_and_flag() {
+        use crate::limits::Limits;
+        let lim = Limits::default();
+        let check = |s: &JobSpec, field: &str, needle: &str| {
+            let e = s.validate_with(&lim).unwrap_err();
+            assert_eq!(e.field, field, "{e}");
+            assert!(e.to_string().contains(needle), "{e}");
+        };
+        let mut s = zdt1_spec();
+        s.archipelago.islands[0].population = 20_000;
+        check(
+            &s,
+            "archipelago.islands[0].population",
+            "must be <= 10000 (--max-population), got 20000",
+        );
+        let mut s = zdt1_spec();
+        s.archipelago.islands = vec![s.archipelago.islands[0].clone(); 65];
+        check(
+            &s,
+            "archipelago.islands",
+            "must have <= 64 islands (--max-islands), got 65",
+        );
+        let mut s = zdt1_spec();
+        s.stop.generations = 1_000_001;
+        check(&s, "stop.generations", "(--max-generations), got 1000001");
+        let mut s = zdt1_spec();
+        s.stop.max_evaluations = 1_000_000_001;
+        check(&s, "stop.max_evaluations", "(--max-evaluations)");
+        // No explicit budget: population 20 x (generations + 1) = 20 x 1,000,001 > 1e7.
+        let small = Limits {
+            max_evaluations: 10_000_000,
+            ..Limits::default()
+        };
+        let mut s = zdt1_spec();
+        s.stop.generations = 1_000_000;
+        let e = s.validate_with(&small).unwrap_err();
+        assert_eq!(e.field, "stop.generations", "{e}");
+        assert!(e.message.contains("20000020 evaluations"), "{e}");
+        // The same job passes with an explicit budget under the cap.
+        s.stop.max_evaluations = 10_000;
+        s.validate_with(&small).unwrap();
+        let mut s = zdt1_spec();
+        s.problem.benchmark.as_mut().unwrap().dim = 10_001;
+        check(&s, "problem.benchmark.dim", "(--max-dimension), got 10001");
+        let mut s = zdt1_spec();
+        s.problem.bounds = Some(Bounds::uniform(10_001, 0.0, 1.0));
+        check(&s, "problem.bounds.lower", "has 10001 entries");
+        // Ascent nodes, nested or not, are capped before the simulator sizes anything.
+        let mut a = AscentSpec::new();
+        a.insert("phase".into(), serde_json::json!("acceleration"));
+        a.insert("nodes".into(), serde_json::json!(1_000_000_000u64));
+        let mut s = zdt1_spec();
+        s.problem.benchmark = None;
+        s.problem.ascent = Some(a);
+        check(&s, "problem.ascent.nodes", "(--max-dimension)");
+        // A cap below the problem's own dimension refuses it after the build (ZDT1: 30).
+        let tiny = Limits {
+            max_dimension: 10,
+            ..Limits::default()
+        };
+        let e = zdt1_spec().validate_with(&tiny).unwrap_err();
+        assert_eq!(e.field, "problem", "{e}");
+        assert!(e.message.contains("dimension 30"), "{e}");
+        // More free-form edges than ordered pairs of islands.
+        let mut s = zdt1_spec();
+        s.archipelago.topology = Topology::FreeForm;
+        s.archipelago.edges = vec![
+            crate::archipelago::Edge {
+                source: 0,
+                destination: 0,
+                weight: 1.0,
+            };
+            3
+        ];
+        check(&s, "archipelago.edges", "has 3 edges");
+        // At the caps, accepted.
+        let mut s = zdt1_spec();
+        s.archipelago.islands[0].population = 10_000;
+        s.stop.generations = 1;
+        s.validate_with(&lim).unwrap();
+    }
+
+    #[test]
+    fn bad_bounds_name_the_entry() {
+        let check = |b: Bounds, field: &str, needle: &str| {
+            let mut s = zdt1_spec();
+            s.problem.bounds = Some(b);
+            let e = s.validate().unwrap_err();
+            assert_eq!(e.field, field, "{e}");
+            assert!(e.message.contains(needle), "{e}");
+        };
+        let mut b = Bounds::uniform(30, 0.0, 1.0);
+        b.upper[4] = f64::INFINITY;
+        check(b, "problem.bounds.upper[4]", "must be finite, got inf");
+        let mut b = Bounds::uniform(30, 0.0, 1.0);
+        b.lower[2] = f64::NAN;
+        check(b, "problem.bounds.lower[2]", "must be finite, got NaN");
+        let mut b = Bounds::uniform(30, 0.0, 1.0);
+        b.lower[3] = 2.0;
+        check(
+            b,
+            "problem.bounds.lower[3]",
+            "must be <= upper[3] = 1, got 2",
+        );
+        let mut b = Bounds::uniform(30, 0.0, 1.0);
+        b.upper.pop();
+        check(
+            b,
+            "problem.bounds.upper",
+            "has 29 entries but problem.bounds.lower has 30",
+        );
+        check(
+            Bounds {
+                lower: vec![],
+                upper: vec![],
+            },
+            "problem.bounds",
+            "dimension is 0",
+        );
+        check(
+            Bounds::uniform(3, 0.0, 1.0),
+            "problem.bounds",
+            "has dimension 3 but the problem has 30",
+        );
     }
 
     #[test]
