@@ -10,7 +10,8 @@
 # deploy/local/start.sh on their own ports, submits every configuration x seed with
 # `ascent submit FILE --seed S --wait --json --out DIR/<config>-<seed>`, stops the processes
 # and writes DIR/EXPERIMENT.md (deploy/local/experiment_table.py). Default DIR:
-# experiment-cn36/. Job files: examples/jobs/experiments/archipelago-cn36/.
+# experiment-cn36/. Resumable: configurations whose result DIR/<config>-<seed>/result.json is
+# stored are skipped, so rerunning the same command completes an interrupted experiment. Job files: examples/jobs/experiments/archipelago-cn36/.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -55,6 +56,12 @@ extra=()
 for c in $configs; do
   for s in $seeds; do
     dir="$out/$c-$s"
+    # Resumable: a configuration x seed whose result is already stored is not run again (delete
+    # DIR/<config>-<seed>/ to rerun it), so a long experiment can be completed over several runs.
+    if [[ -s "$dir/result.json" && -s "$out/$c-$s.json" ]]; then
+      echo "$(date -u +%H:%M:%S) $c seed $s: stored result kept ($dir)" >&2
+      continue
+    fi
     echo "$(date -u +%H:%M:%S) $c seed $s -> $dir" >&2
     "$bin/ascent" submit "$jobs_dir/$c.toml" --seed "$s" "${extra[@]}" --wait --json \
       --out "$dir" >"$out/$c-$s.json"
