@@ -26,7 +26,7 @@ while [[ $# -gt 0 ]]; do
     --generations) generations="$2"; shift 2 ;;
     --seeds) seeds="$2"; shift 2 ;;
     --jobs) configs="$2"; shift 2 ;;
-    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,15p "$0"; exit 0 ;;
     *) echo "unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
 done
