@@ -1,8 +1,10 @@
 //! `ascent-coordinator`: the gRPC coordinator (jobs, dispatch to workers, run directories).
 
+use ascent_coordinator::auth::{self, AuthLayer, Tokens};
 use ascent_coordinator::dispatch::{DispatchOptions, WorkerPool};
 use ascent_coordinator::jobs::{JobManager, ManagerOptions};
 use ascent_coordinator::server::{reflection_services, shutdown_signal, CoordinatorService};
+use ascent_coordinator::tls::{client_tls, serve_plain_health, ServerTlsArgs, Transport};
 use ascent_proto::pb::coordinator_server::CoordinatorServer;
 use clap::Parser;
 use std::net::SocketAddr;
@@ -34,6 +36,20 @@ struct Args {
     /// Print the bound address as `listening on ADDR` on stdout (for scripts and tests).
     #[arg(long)]
     print_address: bool,
+    /// File holding the client token (SubmitJob, GetJob, WatchJob, GetResult, CancelJob,
+    /// ListJobs, ListWorkers, reflection). Or the token itself in ASCENT_CLIENT_TOKEN. There is
+    /// deliberately no flag that takes a token value.
+    #[arg(long, value_name = "PATH", env = "ASCENT_CLIENT_TOKEN_FILE")]
+    client_token_file: Option<PathBuf>,
+    /// File holding the worker token (RegisterWorker, RenewLease, DeregisterWorker; also sent
+    /// on the coordinator's EvaluateBatch calls to workers). Or the token in ASCENT_WORKER_TOKEN.
+    #[arg(long, value_name = "PATH", env = "ASCENT_WORKER_TOKEN_FILE")]
+    worker_token_file: Option<PathBuf>,
+    #[command(flatten)]
+    tls: ServerTlsArgs,
+    /// CA certificate (PEM) that verifies workers reached at https:// URLs.
+    #[arg(long, value_name = "PATH")]
+    worker_tls_ca: Option<PathBuf>,
     #[command(flatten)]
     limits: ascent_coordinator::limits::Limits,
 }
@@ -53,6 +69,24 @@ async fn main() -> anyhow::Result<()> {
             args.chunk_timeout_s
         );
     }
+    let tokens = Tokens {
+        client: auth::load_token(args.client_token_file.as_deref(), "ASCENT_CLIENT_TOKEN")?,
+        worker: auth::load_token(args.worker_token_file.as_deref(), "ASCENT_WORKER_TOKEN")?,
+    };
+    let authenticated = (tokens.client.is_some() && tokens.worker.is_some()) || args.tls.mutual();
+    auth::check_bind(
+        args.listen,
+        authenticated,
+        "both tokens (--client-token-file and --worker-token-file, or ASCENT_CLIENT_TOKEN[_FILE] \
+         and ASCENT_WORKER_TOKEN[_FILE]) or mutual TLS (--tls-cert, --tls-key, --tls-client-ca)",
+    )
+    .map_err(anyhow::Error::msg)?;
+    let transport = Transport::from_limits(&args.limits)?;
+    let tls = args.tls.config()?;
+    auth::set_worker_outbound(auth::WorkerOutbound {
+        token: tokens.worker.clone(),
+        tls: client_tls(args.worker_tls_ca.as_deref(), None, None)?,
+    });
     std::fs::create_dir_all(&args.run_dir)?;
     let pool = WorkerPool::new();
     for w in &args.workers {
@@ -77,17 +111,63 @@ async fn main() -> anyhow::Result<()> {
         .set_serving::<CoordinatorServer<CoordinatorService>>()
         .await;
     let (refl_v1, refl_v1alpha) = reflection_services()?;
+    let n = transport.max_message_bytes;
     let listener = tokio::net::TcpListener::bind(args.listen).await?;
     let addr = listener.local_addr()?;
-    tracing::info!(%addr, run_dir = %args.run_dir.display(), workers = args.workers.len(), "coordinator listening");
+    tracing::info!(
+        %addr,
+        run_dir = %args.run_dir.display(),
+        workers = args.workers.len(),
+        tls = tls.is_some(),
+        mutual_tls = args.tls.mutual(),
+        client_token = tokens.client.is_some(),
+        worker_token = tokens.worker.is_some(),
+        "coordinator listening"
+    );
     if args.print_address {
         println!("listening on {addr}");
     }
-    tonic::transport::Server::builder()
-        .add_service(health_service)
-        .add_service(refl_v1)
-        .add_service(refl_v1alpha)
-        .add_service(CoordinatorService::new(manager).into_server())
+    if let Some(h) = args.tls.health_listen {
+        let hl = tokio::net::TcpListener::bind(h).await?;
+        let haddr = hl.local_addr()?;
+        tracing::info!(addr = %haddr, "plaintext health listening");
+        if args.print_address {
+            println!("health on {haddr}");
+        }
+        let hs = health_service.clone();
+        let t = transport.clone();
+        tokio::spawn(async move {
+            if let Err(e) = serve_plain_health(hl, hs, t, shutdown_signal()).await {
+                tracing::error!("plaintext health server: {e}");
+            }
+        });
+    }
+    let mut server = transport.server();
+    if let Some(tls) = tls {
+        server = server.tls_config(tls)?;
+    }
+    server
+        .layer(AuthLayer::coordinator(tokens))
+        .add_service(
+            health_service
+                .max_decoding_message_size(n)
+                .max_encoding_message_size(n),
+        )
+        .add_service(
+            refl_v1
+                .max_decoding_message_size(n)
+                .max_encoding_message_size(n),
+        )
+        .add_service(
+            refl_v1alpha
+                .max_decoding_message_size(n)
+                .max_encoding_message_size(n),
+        )
+        .add_service(
+            CoordinatorServer::new(CoordinatorService::new(manager))
+                .max_decoding_message_size(n)
+                .max_encoding_message_size(n),
+        )
         .serve_with_incoming_shutdown(
             tonic::transport::server::TcpIncoming::from(listener).with_nodelay(Some(true)),
             async {

@@ -2,12 +2,18 @@
 //! (cached by its encoded bytes), evaluates a batch in parallel on `--threads` threads
 //! (contiguous slices, results in request order), optionally registers with a coordinator and
 //! renews its lease, and on SIGTERM/SIGINT deregisters, finishes the batch in flight and exits.
+//! With a worker token (`--worker-token-file`, `ASCENT_WORKER_TOKEN[_FILE]`) it sends the token
+//! to the coordinator and requires it on every call but health; with `--tls-cert` it serves TLS.
+//! When registration or renewal fails, or the coordinator no longer knows the worker (it was
+//! restarted), the worker registers again with capped exponential backoff.
 
 mod faults;
 
+use ascent_coordinator::auth::{self, AuthChannel, AuthLayer, Token};
 use ascent_coordinator::problem::{build_problem, RawProblem};
 use ascent_coordinator::server::{reflection_services, shutdown_signal};
 use ascent_coordinator::spec::ProblemSpec;
+use ascent_coordinator::tls::{client_tls, serve_plain_health, ServerTlsArgs, Transport};
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use ascent_proto::pb::evaluator_server::{Evaluator, EvaluatorServer};
@@ -15,6 +21,7 @@ use clap::Parser;
 use prost::Message;
 use std::collections::HashMap;
 use std::net::SocketAddr;
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tonic::{Request, Response, Status};
@@ -38,6 +45,42 @@ struct Args {
     /// Print the bound address as `listening on ADDR` on stdout (for scripts and tests).
     #[arg(long)]
     print_address: bool,
+    /// File holding the worker token: sent on RegisterWorker/RenewLease/DeregisterWorker and
+    /// required on every call to this worker but health. Or the token in ASCENT_WORKER_TOKEN.
+    /// There is deliberately no flag that takes a token value.
+    #[arg(long, value_name = "PATH", env = "ASCENT_WORKER_TOKEN_FILE")]
+    worker_token_file: Option<PathBuf>,
+    #[command(flatten)]
+    tls: ServerTlsArgs,
+    /// CA certificate (PEM) that verifies an https:// coordinator.
+    #[arg(long, value_name = "PATH")]
+    tls_ca: Option<PathBuf>,
+    /// Client certificate (PEM) presented to the coordinator (mutual TLS); needs --tls-client-key.
+    #[arg(long, value_name = "PATH", requires = "tls_client_key")]
+    tls_client_cert: Option<PathBuf>,
+    /// Private key of --tls-client-cert (PEM).
+    #[arg(long, value_name = "PATH", requires = "tls_client_cert")]
+    tls_client_key: Option<PathBuf>,
+    /// Largest gRPC message, decoded or encoded (bytes); larger requests get OUT_OF_RANGE.
+    #[arg(long, default_value_t = ascent_proto::MAX_MESSAGE_BYTES, env = "ASCENT_WORKER_MAX_MESSAGE_BYTES")]
+    max_message_bytes: usize,
+    /// Deadline of one request (s); the coordinator's chunk deadline is usually shorter.
+    #[arg(long, default_value_t = 900.0, env = "ASCENT_WORKER_REQUEST_TIMEOUT_S")]
+    request_timeout_s: f64,
+    /// Requests served at once per connection.
+    #[arg(
+        long,
+        default_value_t = 256,
+        env = "ASCENT_WORKER_CONCURRENCY_PER_CONNECTION"
+    )]
+    concurrency_per_connection: usize,
+    /// HTTP/2 streams per connection.
+    #[arg(
+        long,
+        default_value_t = 1024,
+        env = "ASCENT_WORKER_MAX_CONCURRENT_STREAMS"
+    )]
+    max_concurrent_streams: u32,
 }
 
 type Cache = Mutex<HashMap<Vec<u8>, Arc<dyn RawProblem>>>;
@@ -145,55 +188,128 @@ impl Evaluator for EvaluatorService {
     }
 }
 
+/// How the worker reaches its coordinator.
+#[derive(Clone)]
+struct Upstream {
+    url: String,
+    token: Option<Token>,
+    tls: Option<tonic::transport::ClientTlsConfig>,
+}
+
+impl Upstream {
+    async fn connect(&self) -> Result<CoordinatorClient<AuthChannel>, String> {
+        let mut ep = tonic::transport::Endpoint::from_shared(self.url.clone())
+            .map_err(|e| format!("bad coordinator URL `{}`: {e}", self.url))?
+            .connect_timeout(Duration::from_secs(2))
+            .timeout(Duration::from_secs(10))
+            .tcp_nodelay(true);
+        if let Some(tls) = &self.tls {
+            ep = ep.tls_config(tls.clone()).map_err(|e| e.to_string())?;
+        }
+        let ch = ep
+            .connect()
+            .await
+            .map_err(|e| format!("cannot reach the coordinator at {}: {e}", self.url))?;
+        Ok(CoordinatorClient::new(AuthChannel::new(
+            ch,
+            self.token.as_ref(),
+        )))
+    }
+}
+
+/// First delay of the re-registration backoff.
+const BACKOFF_BASE: Duration = Duration::from_millis(250);
+/// Largest delay of the re-registration backoff.
+const BACKOFF_CAP: Duration = Duration::from_secs(30);
+
+/// Delay before re-registration attempt `n` (1, 2, ...) after failures: `BACKOFF_BASE` x
+/// 2^(n-1), capped at `BACKOFF_CAP`, times a jitter factor in [0.5, 1). The jitter is derived
+/// from the worker's advertised address and `n` (FNV-1a), not from unseeded randomness: a given
+/// worker always waits the same, while workers restarted together spread out.
+fn backoff(n: u32, address: &str) -> Duration {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in address.bytes().chain(n.to_le_bytes()) {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    let factor = 0.5 + 0.5 * ((h >> 11) as f64 / (1u64 << 53) as f64);
+    let exp = BACKOFF_BASE.as_secs_f64() * 2f64.powi(n.saturating_sub(1).min(30) as i32);
+    Duration::from_secs_f64(exp.min(BACKOFF_CAP.as_secs_f64()) * factor)
+}
+
 /// Registers with the coordinator and renews the lease until `stop` fires; then deregisters.
+/// A failed registration or renewal, or a renewal answered `known = false` (the coordinator
+/// restarted and forgot this worker), leads to a new registration after [`backoff`].
 async fn registration(
-    coordinator: String,
+    upstream: Upstream,
     advertise: String,
     threads: u32,
     mut stop: tokio::sync::watch::Receiver<bool>,
 ) {
+    let coordinator = upstream.url.clone();
     let mut registered = false;
+    let mut failures: u32 = 0;
+    let mut client: Option<CoordinatorClient<AuthChannel>> = None;
     loop {
-        let client = CoordinatorClient::connect(coordinator.clone()).await;
-        let mut next = Duration::from_secs(1);
-        if let Ok(mut c) = client {
-            let r = if registered {
-                c.renew_lease(pb::RenewLeaseRequest {
+        if client.is_none() {
+            match upstream.connect().await {
+                Ok(c) => client = Some(c),
+                Err(e) => tracing::warn!("registration: {e}"),
+            }
+        }
+        let outcome = match client.as_mut() {
+            None => Err(None),
+            Some(c) if registered => c
+                .renew_lease(pb::RenewLeaseRequest {
                     address: advertise.clone(),
                 })
                 .await
                 .map(|r| (r.get_ref().known, r.get_ref().lease_s))
-            } else {
-                c.register_worker(pb::RegisterWorkerRequest {
+                .map_err(Some),
+            Some(c) => c
+                .register_worker(pb::RegisterWorkerRequest {
                     address: advertise.clone(),
                     threads,
                 })
                 .await
                 .map(|r| (true, r.get_ref().lease_s))
-            };
-            match r {
-                Ok((known, lease_s)) => {
-                    if !registered {
-                        tracing::info!(%coordinator, %advertise, "registered with the coordinator");
-                    }
-                    registered = known;
-                    next = Duration::from_secs_f64((lease_s / 3.0).clamp(0.2, 10.0));
-                    if !known {
-                        next = Duration::from_millis(10);
-                    }
+                .map_err(Some),
+        };
+        let next = match outcome {
+            Ok((true, lease_s)) => {
+                if !registered {
+                    tracing::info!(%coordinator, %advertise, "registered with the coordinator");
                 }
-                Err(e) => {
-                    tracing::warn!(%coordinator, "registration failed: {}", e.message());
-                    registered = false;
-                }
+                registered = true;
+                failures = 0;
+                Duration::from_secs_f64((lease_s / 3.0).clamp(0.2, 10.0))
             }
-        } else {
-            registered = false;
-        }
+            Ok((false, _)) => {
+                tracing::warn!(%coordinator, "the coordinator does not know this worker (restarted?); registering again");
+                registered = false;
+                failures = failures.saturating_add(1);
+                backoff(failures, &advertise)
+            }
+            Err(e) => {
+                if let Some(e) = e {
+                    tracing::warn!(%coordinator, code = ?e.code(), "registration failed: {}", e.message());
+                    if matches!(e.code(), tonic::Code::Unavailable | tonic::Code::Unknown) {
+                        client = None;
+                    }
+                }
+                registered = false;
+                failures = failures.saturating_add(1);
+                backoff(failures, &advertise)
+            }
+        };
         tokio::select! {
             _ = tokio::time::sleep(next) => {}
             _ = stop.changed() => {
-                if let Ok(mut c) = CoordinatorClient::connect(coordinator.clone()).await {
+                let c = match client.take() {
+                    Some(c) => Some(c),
+                    None => upstream.connect().await.ok(),
+                };
+                if let Some(mut c) = c {
                     let _ = c.deregister_worker(pb::DeregisterWorkerRequest { address: advertise.clone() }).await;
                 }
                 return;
@@ -219,12 +335,32 @@ async fn main() -> anyhow::Result<()> {
                 .unwrap_or(1)
         })
         .max(1);
+    let worker_token = auth::load_token(args.worker_token_file.as_deref(), "ASCENT_WORKER_TOKEN")?;
+    auth::check_bind(
+        args.listen,
+        worker_token.is_some() || args.tls.mutual(),
+        "the worker token (--worker-token-file, or ASCENT_WORKER_TOKEN[_FILE]) or mutual TLS \
+         (--tls-cert, --tls-key, --tls-client-ca)",
+    )
+    .map_err(anyhow::Error::msg)?;
+    let transport = Transport::new(
+        args.max_message_bytes,
+        args.request_timeout_s,
+        args.concurrency_per_connection,
+        args.max_concurrent_streams,
+    )?;
+    let tls = args.tls.config()?;
+    let upstream_tls = client_tls(
+        args.tls_ca.as_deref(),
+        args.tls_client_cert.as_deref(),
+        args.tls_client_key.as_deref(),
+    )?;
     let listener = tokio::net::TcpListener::bind(args.listen).await?;
     let addr = listener.local_addr()?;
-    let advertise = args
-        .advertise
-        .clone()
-        .unwrap_or_else(|| format!("http://{addr}"));
+    let advertise = args.advertise.clone().unwrap_or_else(|| {
+        let scheme = if tls.is_some() { "https" } else { "http" };
+        format!("{scheme}://{addr}")
+    });
     tracing::info!(%addr, threads, "worker listening");
     if args.print_address {
         println!("listening on {addr}");
@@ -241,19 +377,56 @@ async fn main() -> anyhow::Result<()> {
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     let reg = args.coordinator.clone().map(|c| {
         tokio::spawn(registration(
-            ascent_coordinator::dispatch::normalise_address(&c),
+            Upstream {
+                url: ascent_coordinator::dispatch::normalise_address(&c),
+                token: worker_token.clone(),
+                tls: upstream_tls.clone(),
+            },
             advertise.clone(),
             threads as u32,
             stop_rx,
         ))
     });
+    let n = transport.max_message_bytes;
+    if let Some(h) = args.tls.health_listen {
+        let hl = tokio::net::TcpListener::bind(h).await?;
+        let haddr = hl.local_addr()?;
+        tracing::info!(addr = %haddr, "plaintext health listening");
+        if args.print_address {
+            println!("health on {haddr}");
+        }
+        let hs = health_service.clone();
+        let t = transport.clone();
+        tokio::spawn(async move {
+            if let Err(e) = serve_plain_health(hl, hs, t, shutdown_signal()).await {
+                tracing::error!("plaintext health server: {e}");
+            }
+        });
+    }
     let server = EvaluatorServer::new(service)
-        .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
-        .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES);
-    tonic::transport::Server::builder()
-        .add_service(health_service)
-        .add_service(refl_v1)
-        .add_service(refl_v1alpha)
+        .max_decoding_message_size(n)
+        .max_encoding_message_size(n);
+    let mut builder = transport.server();
+    if let Some(tls) = tls {
+        builder = builder.tls_config(tls)?;
+    }
+    builder
+        .layer(AuthLayer::worker(worker_token))
+        .add_service(
+            health_service
+                .max_decoding_message_size(n)
+                .max_encoding_message_size(n),
+        )
+        .add_service(
+            refl_v1
+                .max_decoding_message_size(n)
+                .max_encoding_message_size(n),
+        )
+        .add_service(
+            refl_v1alpha
+                .max_decoding_message_size(n)
+                .max_encoding_message_size(n),
+        )
         .add_service(server)
         .serve_with_incoming_shutdown(
             tonic::transport::server::TcpIncoming::from(listener).with_nodelay(Some(true)),
@@ -316,6 +489,25 @@ mod tests {
         assert!(
             matches!(&serial[7].outcome, Some(pb::evaluation::Outcome::Error(e)) if e.contains("x[0]"))
         );
+    }
+
+    #[test]
+    fn backoff_doubles_to_the_cap_with_deterministic_jitter() {
+        let a = "http://10.0.0.5:50061";
+        for n in 1..40 {
+            let d = backoff(n, a);
+            let full = (BACKOFF_BASE.as_secs_f64() * 2f64.powi(n as i32 - 1))
+                .min(BACKOFF_CAP.as_secs_f64());
+            // Jitter factor in [0.5, 1): the delay lies in [full/2, full).
+            assert!(
+                d.as_secs_f64() >= 0.5 * full && d.as_secs_f64() < full,
+                "n {n}: {d:?} vs {full}"
+            );
+            assert_eq!(d, backoff(n, a), "deterministic");
+        }
+        assert!(backoff(40, a) < BACKOFF_CAP);
+        // Two workers restarted together do not retry in lock step.
+        assert_ne!(backoff(3, a), backoff(3, "http://10.0.0.6:50061"));
     }
 
     #[test]
