@@ -141,6 +141,51 @@ fn leg_controls(
         .collect()
 }
 
+/// The controls of every leg of `flight` against E_hat (as in `controls-energy`), with the
+/// guidance nodes of `x` marked, each curve thinned to at most `max_points` points (nodes are
+/// kept). Used by `ascent reproduce`'s report.
+pub fn control_curves(
+    problem: &AscentProblem,
+    flight: &Flight,
+    x: Option<&[f64]>,
+    max_points: usize,
+) -> Vec<ControlCurve> {
+    let phase = problem.phase();
+    let layouts = x.and_then(|x| leg_layouts(problem.config(), phase, x.len()).map(|l| (l, x)));
+    let mut controls = Vec::new();
+    for (k, leg) in flight.legs.iter().enumerate() {
+        let leg_samples: Vec<&Sample> = leg
+            .trajectory
+            .samples
+            .iter()
+            .filter(|s| s.is_finite())
+            .collect();
+        let layout = layouts.as_ref().and_then(|(ls, x)| {
+            ls.get(k)
+                .filter(|(p, _, _)| *p == leg.phase)
+                .map(|(_, l, off)| (l, &x[*off..*off + l.dim()]))
+        });
+        let suffix = if flight.legs.len() > 1 {
+            format!(", {}", phase_name(leg.phase))
+        } else {
+            String::new()
+        };
+        controls.extend(leg_controls(&leg_samples, layout, &suffix));
+    }
+    if max_points >= 2 {
+        for c in &mut controls {
+            let n = c.1.len();
+            if n > max_points {
+                let step = (n - 1) as f64 / (max_points - 1) as f64;
+                c.1 = (0..max_points)
+                    .map(|k| c.1[((k as f64 * step).round() as usize).min(n - 1)])
+                    .collect();
+            }
+        }
+    }
+    controls
+}
+
 /// Writes the trajectory figures of `flight` into `dir`: `altitude-velocity`, `time-histories`
 /// and `controls-energy` (`.svg` or `.png`). With the decision vector `x`, the guidance nodes
 /// are marked on the controls (the fixed first node at the leg's first sample). Returns the

@@ -8,7 +8,11 @@ use clap::{Parser, Subcommand};
 
 mod export;
 mod figures;
+mod mission;
 mod progress;
+mod report;
+mod report_checks;
+mod reproduce;
 mod service;
 mod simulate;
 mod template;
@@ -44,6 +48,8 @@ enum Command {
     /// Job files: `ascent job template` prints an annotated job file.
     #[command(subcommand)]
     Job(JobCommand),
+    /// Run the thesis's experiments of the job catalogue and write DIR/REPORT.md (resumable).
+    Reproduce(reproduce::ReproduceArgs),
     /// Measure the round-trip latency of EvaluateBatch against a worker.
     BenchRpc(service::BenchRpcArgs),
 }
@@ -66,6 +72,7 @@ fn main() -> std::process::ExitCode {
         Command::Cancel(a) => service::run_cancel(a),
         Command::Workers(a) => service::run_workers(a),
         Command::Demo(a) => service::run_demo(a),
+        Command::Reproduce(a) => reproduce::run_reproduce(a),
         Command::BenchRpc(a) => service::run_bench_rpc(a),
         Command::Job(JobCommand::Template(a)) => template::run_template(a),
     };

@@ -1,0 +1,1440 @@
+//! `DIR/REPORT.md` of `ascent reproduce`: our results beside the thesis's, from the stored runs
+//! (`DIR/runs/*/result.json`) and the catalogue's `[thesis]` / `[case.thesis]` numbers.
+//!
+//! Everything reported is measured from the stored runs or re-flown by the simulator; a case
+//! or check without stored runs is reported as "not run yet". The thesis's values come only
+//! from the catalogue.
+//!
+//! Must never: invent a number, panic on a stored run (bad runs are skipped with a note), or
+//! write outside `DIR` (REPORT.md and `DIR/figures/`).
+
+use crate::reproduce::{toml_f64, Case, Catalogue, Selection, StoredIndividual, StoredRun};
+use anyhow::{Context, Result};
+use ascent_plots::Format;
+use ascent_shared::ascent::{phase_name, AscentProblem, Flight};
+use ascent_shared::propagation::{Phase, Sample};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// How `ascent reproduce` was called (for the report's header).
+#[derive(Debug, Clone, Default)]
+pub struct ReportMeta {
+    pub command: String,
+    pub selection: Option<Selection>,
+    /// (case, seed, spec hash) of the jobs selected by this invocation.
+    pub planned: Vec<(String, u64, String)>,
+    pub ran_now: usize,
+    pub session_wall_s: f64,
+}
+
+// ---------------------------------------------------------------------------------------------
+// The competitive-individual rule
+// ---------------------------------------------------------------------------------------------
+
+/// Energy-state tolerance of the rule: f[1] at most 1e-3 (Table 7.1 note: 1 m/s off 7,000 m/s
+/// gives f[1] ~ 3e-4).
+pub const F1_TOL: f64 = 1e-3;
+/// A "good run" (section 7.3, "energy-state objectives close to zero and constraint
+/// objectives below 0.05"; the issue's CN3.6 check): f[1] < 1e-3 and f[2] < 0.05.
+pub const GOOD_F2: f64 = 0.05;
+
+/// The rule as stated in the report.
+pub const OUR_RULE: &str = "From the final population (all islands) of a run: (1) if some \
+individuals are feasible (target reached, no path-constraint violation: f[2] = 0), the feasible \
+one with the lowest fuel-mass objective f[4]; (2) else, among the individuals whose \
+energy-state objective f[1] is at most 0.001 (target state reached), the one with the lowest \
+constraint objective f[2], ties by the lowest f[4]; (3) else the one with the lowest \
+f[1] + f[2]. f[1]..f[7] are the evaluation objectives of Table 7.1 (recomputed for every \
+individual whatever the run optimised). For the pull-up phase, whose velocity target the \
+thesis also never reached, step (2) uses the altitude target instead (final altitude within \
+0.1 % of 408 km).";
+
+fn fin(v: f64) -> f64 {
+    if v.is_finite() {
+        v
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Index of the competitive individual of a run ([`OUR_RULE`]).
+pub fn competitive_index(run: &StoredRun) -> Option<usize> {
+    let inds = &run.individuals;
+    if inds.is_empty() {
+        return None;
+    }
+    let f = |i: usize, k: &str| fin(run.raw(&inds[i], k));
+    let all: Vec<usize> = (0..inds.len()).collect();
+    let min_by = |set: &[usize], key: &dyn Fn(usize) -> (f64, f64)| -> Option<usize> {
+        set.iter().copied().min_by(|&a, &b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+        })
+    };
+    let feasible: Vec<usize> = all.iter().copied().filter(|&i| inds[i].feasible).collect();
+    if !feasible.is_empty() {
+        return min_by(&feasible, &|i| (f(i, "f4"), f(i, "f2")));
+    }
+    let pull_up = run_phase(run) == Some(Phase::PullUp);
+    let reached: Vec<usize> = all
+        .iter()
+        .copied()
+        .filter(|&i| {
+            if pull_up {
+                let h = f(i, "h_f_m");
+                (h - 408_000.0).abs() <= 408.0
+            } else {
+                f(i, "f1") <= F1_TOL
+            }
+        })
+        .collect();
+    if !reached.is_empty() {
+        return min_by(&reached, &|i| (f(i, "f2"), f(i, "f4")));
+    }
+    min_by(&all, &|i| (f(i, "f1") + f(i, "f2"), f(i, "f4")))
+}
+
+/// True when an individual is "good" (f[1] < 1e-3 and f[2] < 0.05).
+pub fn is_good(run: &StoredRun, ind: &StoredIndividual) -> bool {
+    run.raw(ind, "f1") < F1_TOL && run.raw(ind, "f2") < GOOD_F2
+}
+
+/// Phase of a stored run's problem.
+pub fn run_phase(run: &StoredRun) -> Option<Phase> {
+    let a = run.spec.problem.ascent.as_ref()?;
+    let p = a.get("phase")?.as_str()?;
+    ascent_shared::ascent::parse_phase(p).ok()
+}
+
+/// The stored run's ascent problem (None for a benchmark).
+pub fn run_problem(run: &StoredRun) -> Result<Option<AscentProblem>> {
+    let Some(a) = &run.spec.problem.ascent else {
+        return Ok(None);
+    };
+    let cfg = ascent_coordinator::ascent_problem::config(a)
+        .map_err(|e| anyhow::anyhow!("{}: problem.ascent: {e}", run.case))?;
+    let mut p = AscentProblem::new(cfg).with_context(|| format!("{}: problem", run.case))?;
+    if let Some(b) = &run.spec.problem.bounds {
+        p = p
+            .with_bounds(b.clone())
+            .with_context(|| format!("{}: bounds", run.case))?;
+    }
+    Ok(Some(p))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Per-run analysis
+// ---------------------------------------------------------------------------------------------
+
+/// Final state of a re-flown individual.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FinalState {
+    pub m_kg: f64,
+    pub v_m_s: f64,
+    pub h_m: f64,
+    pub gamma_deg: f64,
+    pub alpha_deg: f64,
+    pub phi: f64,
+    pub fuel_kg: f64,
+    pub t_s: f64,
+    /// First airborne sample's velocity after a runway roll (take-off), m/s.
+    pub lift_off_m_s: Option<f64>,
+    pub max_q_pa: f64,
+    pub max_qdot_w_m2: f64,
+    pub max_n_a_g: f64,
+}
+
+pub fn final_state(flight: &Flight) -> Option<FinalState> {
+    let samples: Vec<&Sample> = flight.samples().filter(|s| s.is_finite()).collect();
+    let first = samples.first()?;
+    let last = samples.last()?;
+    let lift_off = if first.on_ground {
+        samples.iter().find(|s| !s.on_ground).map(|s| s.vel_m_s)
+    } else {
+        None
+    };
+    let mx = |g: fn(&Sample) -> f64| samples.iter().map(|s| g(s)).fold(f64::MIN, f64::max);
+    Some(FinalState {
+        m_kg: last.mass_kg,
+        v_m_s: last.vel_m_s,
+        h_m: last.alt_m,
+        gamma_deg: last.gamma_rad.to_degrees(),
+        alpha_deg: last.alpha_rad.to_degrees(),
+        phi: last.phi,
+        fuel_kg: first.mass_kg - last.mass_kg,
+        t_s: last.t_s - first.t_s,
+        lift_off_m_s: lift_off,
+        max_q_pa: mx(|s| s.q_pa),
+        max_qdot_w_m2: mx(|s| s.qdot_w_m2),
+        max_n_a_g: mx(|s| s.n_a_g),
+    })
+}
+
+/// What the report needs of one stored run.
+pub struct RunView<'a> {
+    pub run: &'a StoredRun,
+    /// Seed number 1..3 of the thesis's seeds (0 = another seed).
+    pub seed_no: usize,
+    pub comp: Option<usize>,
+    pub problem: Option<AscentProblem>,
+    pub flight: Option<Flight>,
+    pub fin: Option<FinalState>,
+    pub dim: usize,
+    /// The thesis's count of the dimension: nodes x parameters per node, the fixed first node
+    /// included (CN3.6: 6 x 3 = 18; our decision vector has 15).
+    pub thesis_dim: usize,
+    pub note: Option<String>,
+}
+
+impl<'a> RunView<'a> {
+    pub fn new(run: &'a StoredRun) -> RunView<'a> {
+        let seed_no = crate::reproduce::THESIS_SEEDS
+            .iter()
+            .position(|s| *s == run.seed)
+            .map_or(0, |i| i + 1);
+        let comp = competitive_index(run);
+        let dim = run.individuals.first().map_or(0, |i| i.x.len());
+        let mut v = RunView {
+            run,
+            seed_no,
+            comp,
+            problem: None,
+            flight: None,
+            fin: None,
+            dim,
+            thesis_dim: dim,
+            note: None,
+        };
+        match run_problem(run) {
+            Ok(Some(p)) => {
+                if let Some(c) = comp {
+                    match p.fly(&run.individuals[c].x) {
+                        Ok(f) => {
+                            v.fin = final_state(&f);
+                            v.flight = Some(f);
+                        }
+                        Err(e) => v.note = Some(format!("re-flight failed: {e}")),
+                    }
+                }
+                if let Some(ls) = crate::figures::leg_layouts(p.config(), p.phase(), dim) {
+                    v.thesis_dim = ls
+                        .iter()
+                        .map(|(_, l, _)| l.dim() + l.dim() / l.n_free().max(1))
+                        .sum();
+                }
+                v.problem = Some(p);
+            }
+            Ok(None) => {}
+            Err(e) => v.note = Some(format!("{e:#}")),
+        }
+        v
+    }
+
+    pub fn comp_ind(&self) -> Option<&StoredIndividual> {
+        self.comp.map(|c| &self.run.individuals[c])
+    }
+
+    /// An evaluation objective or kept raw value of the competitive individual.
+    pub fn comp_raw(&self, name: &str) -> f64 {
+        self.comp_ind().map_or(f64::NAN, |i| self.run.raw(i, name))
+    }
+
+    pub fn good(&self) -> bool {
+        self.comp_ind().is_some_and(|i| is_good(self.run, i))
+    }
+
+    /// Share of the final population that is a no-flight solution (final E_hat below the
+    /// no-flight threshold 0.1 of Eq 5.35, i.e. p_nf > 0, or f[1] > 0.9).
+    pub fn no_flight_share(&self) -> f64 {
+        let n = self.run.individuals.len().max(1) as f64;
+        let k = self
+            .run
+            .individuals
+            .iter()
+            .filter(|i| {
+                let e = self.run.raw(i, "e_hat_f");
+                let f1 = self.run.raw(i, "f1");
+                (e.is_finite() && e < 0.1) || f1 > 0.9
+            })
+            .count();
+        k as f64 / n
+    }
+
+    pub fn feasible_share(&self) -> f64 {
+        let n = self.run.individuals.len().max(1) as f64;
+        self.run.individuals.iter().filter(|i| i.feasible).count() as f64 / n
+    }
+
+    pub fn label(&self) -> String {
+        if self.seed_no > 0 {
+            format!("{} seed {}", self.run.case, self.seed_no)
+        } else {
+            format!("{} seed {}", self.run.case, self.run.seed)
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Thesis values of the catalogue
+// ---------------------------------------------------------------------------------------------
+
+/// A thesis value of a case for seed number `seed_no` (1..3): an array indexed by seed, a
+/// table keyed `seed1`/`"1"`, or a scalar (the same for every seed).
+pub fn thesis_value(case: &Case, key: &str, seed_no: usize) -> Option<f64> {
+    let v = case.thesis.get(key)?;
+    match v {
+        toml::Value::Array(a) => seed_no
+            .checked_sub(1)
+            .and_then(|i| a.get(i))
+            .and_then(toml_f64),
+        toml::Value::Table(t) => [format!("seed{seed_no}"), seed_no.to_string()]
+            .iter()
+            .find_map(|k| t.get(k))
+            .and_then(toml_f64),
+        other => toml_f64(other),
+    }
+}
+
+/// First key of `keys` that the case's thesis table has.
+pub fn thesis_key<'k>(case: &Case, keys: &[&'k str]) -> Option<&'k str> {
+    keys.iter().copied().find(|k| case.thesis.contains_key(*k))
+}
+
+/// The thesis value of the first matching key.
+pub fn thesis_any(case: &Case, keys: &[&str], seed_no: usize) -> Option<f64> {
+    thesis_key(case, keys).and_then(|k| thesis_value(case, k, seed_no))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Formatting
+// ---------------------------------------------------------------------------------------------
+
+/// A number with `d` decimals and thousands separators, "–" for missing/non-finite.
+pub fn num(v: f64, d: usize) -> String {
+    if !v.is_finite() {
+        return "–".into();
+    }
+    let s = format!("{:.*}", d, v.abs());
+    let (int, frac) = match s.split_once('.') {
+        Some((i, f)) => (i.to_string(), Some(f.to_string())),
+        None => (s.clone(), None),
+    };
+    let mut grouped = String::new();
+    for (k, ch) in int.chars().enumerate() {
+        if k > 0 && (int.len() - k) % 3 == 0 {
+            grouped.push(',');
+        }
+        grouped.push(ch);
+    }
+    let sign = if v < 0.0 && s.chars().any(|c| c.is_ascii_digit() && c != '0') {
+        "-"
+    } else {
+        ""
+    };
+    match frac {
+        Some(f) => format!("{sign}{grouped}.{f}"),
+        None => format!("{sign}{grouped}"),
+    }
+}
+
+pub fn opt(v: Option<f64>, d: usize) -> String {
+    v.map_or("–".into(), |x| num(x, d))
+}
+
+/// f-values in the thesis's 5-decimal format (scientific below 1e-5 in magnitude but nonzero).
+pub fn fval(v: f64) -> String {
+    if !v.is_finite() {
+        "–".into()
+    } else if v != 0.0 && v.abs() < 5e-6 {
+        format!("{v:.1e}")
+    } else {
+        format!("{v:.5}")
+    }
+}
+
+fn row(cells: &[String]) -> String {
+    format!("| {} |\n", cells.join(" | "))
+}
+
+fn header(cells: &[&str]) -> String {
+    let mut s = row(&cells.iter().map(|c| c.to_string()).collect::<Vec<_>>());
+    s.push_str(&row(&cells
+        .iter()
+        .map(|_| "---".to_string())
+        .collect::<Vec<_>>()));
+    s
+}
+
+/// `YYYY-MM-DD HH:MM UTC` of a unix time.
+pub fn utc(unix_s: u64) -> String {
+    let days = (unix_s / 86_400) as i64;
+    let rem = unix_s % 86_400;
+    // Civil from days (H. Hinnant).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1_460 + doe / 36_524 - doe / 146_096) / 365;
+    let y = yoe + era * 400;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = if m <= 2 { y + 1 } else { y };
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02} UTC",
+        rem / 3_600,
+        (rem % 3_600) / 60
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// The report
+// ---------------------------------------------------------------------------------------------
+
+/// Groups of the report's tables: (title, how cases are recognised, the thesis table).
+fn group_of(case: &Case) -> String {
+    if case.group.is_empty() {
+        "other".into()
+    } else {
+        case.group.clone()
+    }
+}
+
+struct Ctx<'a> {
+    out: &'a Path,
+    cat: &'a Catalogue,
+    views: BTreeMap<String, Vec<RunView<'a>>>,
+    figures: Vec<PathBuf>,
+    warnings: Vec<String>,
+}
+
+impl<'a> Ctx<'a> {
+    fn runs(&self, case: &str) -> &[RunView<'a>] {
+        self.views.get(case).map_or(&[], |v| v.as_slice())
+    }
+
+    fn fig_dir(&self) -> PathBuf {
+        self.out.join("figures")
+    }
+
+    /// Relative link of a figure for REPORT.md.
+    fn link(&self, p: &Path) -> String {
+        p.strip_prefix(self.out).unwrap_or(p).display().to_string()
+    }
+}
+
+/// Writes `DIR/REPORT.md` and `DIR/figures/*.svg` from the stored runs; returns the report's
+/// path.
+pub fn write_report(out: &Path, cat: &Catalogue, meta: &ReportMeta) -> Result<PathBuf> {
+    let stored = crate::reproduce::load_all_stored(out);
+    let text = render_report(out, cat, meta, &stored)?;
+    let p = out.join("REPORT.md");
+    std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+    Ok(p)
+}
+
+/// The report's text (figures written as a side effect under `DIR/figures`).
+pub fn render_report(
+    out: &Path,
+    cat: &Catalogue,
+    meta: &ReportMeta,
+    stored: &[StoredRun],
+) -> Result<String> {
+    let mut ctx = Ctx {
+        out,
+        cat,
+        views: BTreeMap::new(),
+        figures: Vec::new(),
+        warnings: Vec::new(),
+    };
+    for r in stored {
+        if cat.case(&r.case).is_none() {
+            ctx.warnings.push(format!(
+                "stored run {} seed {} is of no catalogue case; left out",
+                r.case, r.seed
+            ));
+            continue;
+        }
+        if !r.succeeded() {
+            ctx.warnings.push(format!(
+                "stored run {} seed {} ended {}: {}",
+                r.case, r.seed, r.state, r.message
+            ));
+            continue;
+        }
+        ctx.views
+            .entry(r.case.clone())
+            .or_default()
+            .push(RunView::new(r));
+    }
+    for v in ctx.views.values_mut() {
+        v.sort_by_key(|r| (if r.seed_no == 0 { 99 } else { r.seed_no }, r.run.seed));
+    }
+    for v in ctx.views.values() {
+        for r in v {
+            if let Some(n) = &r.note {
+                ctx.warnings.push(format!("{}: {n}", r.label()));
+            }
+        }
+    }
+    std::fs::create_dir_all(ctx.fig_dir())
+        .with_context(|| format!("creating {}", ctx.fig_dir().display()))?;
+
+    let mut s = String::new();
+    s.push_str("# Ascent against the thesis: reproduction report\n\n");
+    s.push_str(&section_header(&ctx, meta, stored));
+    s.push_str(&section_rule(&ctx));
+    s.push_str(&crate::report_checks::section_checks(&ctx_view(&ctx)));
+    s.push_str(&section_group_tables(&mut ctx));
+    s.push_str(&section_phase_tables(&mut ctx));
+    s.push_str(&crate::mission::section_mission(&ctx_view(&ctx)));
+    s.push_str(&section_times(&ctx));
+    s.push_str(&section_missing(&ctx, meta));
+    if !ctx.warnings.is_empty() {
+        s.push_str("## Notes from the report generator\n\n");
+        for w in &ctx.warnings {
+            let _ = writeln!(s, "- {w}");
+        }
+        s.push('\n');
+    }
+    Ok(s)
+}
+
+/// Read-only view of the analysed runs for the checks and mission sections.
+pub struct Views<'v, 'a> {
+    pub cat: &'a Catalogue,
+    pub views: &'v BTreeMap<String, Vec<RunView<'a>>>,
+}
+
+impl<'v, 'a> Views<'v, 'a> {
+    pub fn runs(&self, case: &str) -> &'v [RunView<'a>] {
+        self.views.get(case).map_or(&[], |v| v.as_slice())
+    }
+
+    /// Cases of a group (catalogue order).
+    pub fn cases_where(&self, f: impl Fn(&Case) -> bool) -> Vec<&'a Case> {
+        self.cat.cases.iter().filter(|c| f(c)).collect()
+    }
+}
+
+fn ctx_view<'v, 'a>(ctx: &'v Ctx<'a>) -> Views<'v, 'a> {
+    Views {
+        cat: ctx.cat,
+        views: &ctx.views,
+    }
+}
+
+fn section_header(ctx: &Ctx, meta: &ReportMeta, stored: &[StoredRun]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Generated by `ascent reproduce` from the runs stored under `runs/` \
+         ({} stored, {} run by the invocation that wrote this report).\n",
+        stored.len(),
+        meta.ran_now
+    );
+    let _ = writeln!(s, "- Command: `{}`", meta.command);
+    if let Some(sel) = &meta.selection {
+        let _ = writeln!(
+            s,
+            "- Selection: set `{}`{}, seeds {}",
+            sel.set.as_deref().unwrap_or("(cases)"),
+            if sel.quick {
+                " with each case's `quick_generations`"
+            } else {
+                ""
+            },
+            sel.seeds
+                .iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "- Catalogue: `{}` ({} cases)",
+        ctx.cat.path.display(),
+        ctx.cat.cases.len()
+    );
+    let newest = stored.iter().map(|r| r.finished_unix_s).max();
+    let oldest = stored.iter().map(|r| r.finished_unix_s).min();
+    if let (Some(a), Some(b)) = (oldest, newest) {
+        let _ = writeln!(s, "- Runs ended between {} and {}", utc(a), utc(b));
+    }
+    let loads: Vec<f64> = stored
+        .iter()
+        .flat_map(|r| [r.load_start, r.load_end])
+        .flatten()
+        .collect();
+    if !loads.is_empty() {
+        let mean = loads.iter().sum::<f64>() / loads.len() as f64;
+        let max = loads.iter().copied().fold(f64::MIN, f64::max);
+        let _ = writeln!(
+            s,
+            "- Machine load (1-minute load average at job start and end): mean {mean:.2}, max {max:.2} \
+             on {} cores; wall times include whatever else ran",
+            std::thread::available_parallelism().map_or(0, |n| n.get())
+        );
+    }
+    let workers: Vec<usize> = stored.iter().map(|r| r.workers).collect();
+    if let (Some(lo), Some(hi)) = (workers.iter().min(), workers.iter().max()) {
+        let _ = writeln!(s, "- Workers per job: {lo}..{hi} (one job at a time)");
+    }
+    let _ = writeln!(
+        s,
+        "- This invocation took {:.0} s of wall time\n",
+        meta.session_wall_s
+    );
+    s
+}
+
+fn section_rule(ctx: &Ctx) -> String {
+    let mut s = String::from("## The competitive individual\n\n");
+    let text = ctx
+        .cat
+        .thesis_str("competitive_rule")
+        .or_else(|| ctx.cat.thesis_str("competitive_individual"));
+    let line = ctx
+        .cat
+        .thesis
+        .get("competitive_rule_line")
+        .or_else(|| ctx.cat.thesis.get("competitive_line"))
+        .map(|v| v.to_string());
+    match text {
+        Some(t) => {
+            let _ = writeln!(
+                s,
+                "The thesis (catalogue `[thesis]`{}): \"{}\"\n",
+                line.map(|l| format!(", thesis line {l}"))
+                    .unwrap_or_default(),
+                t.trim()
+            );
+        }
+        None => s.push_str(
+            "The catalogue's `[thesis]` table states no competitive-individual rule.\n\n",
+        ),
+    }
+    if ctx
+        .cat
+        .thesis
+        .get("competitive_rule_stated")
+        .and_then(|v| v.as_bool())
+        == Some(false)
+    {
+        s.push_str(
+            "The thesis never states how that individual was chosen (catalogue: \
+             `competitive_rule_stated = false`), so the rule below is ours, chosen to match what its \
+             tables show (individuals that reach the target state with the fewest constraint \
+             violations).\n\n",
+        );
+    }
+    if let Some(f) = ctx.cat.thesis_str("feasible_rule") {
+        let line = ctx
+            .cat
+            .thesis
+            .get("feasible_rule_line")
+            .map(|v| format!(" (thesis line {v})"))
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "The thesis's feasibility guideline{line}: \"{}\"\n",
+            f.trim()
+        );
+    }
+    let _ = writeln!(s, "Applied here to every run: {OUR_RULE}\n");
+    let _ = writeln!(
+        s,
+        "A run is counted **good** when its competitive individual has f[1] < {F1_TOL} and \
+         f[2] < {GOOD_F2} (the thesis's \"energy-state objectives close to zero and constraint \
+         objectives below 0.05\", section 7.3).\n"
+    );
+    s
+}
+
+/// Which f-columns a group's table shows.
+fn f_columns(group: &str, cases: &[&Case]) -> Vec<&'static str> {
+    let mut cols = vec!["f1", "f2"];
+    let wants = |k: &str| {
+        cases
+            .iter()
+            .any(|c| c.thesis.contains_key(k) || c.thesis.contains_key(&format!("{k}_approx")))
+    };
+    if group.contains("constraint") || wants("f3") {
+        cols.push("f3");
+    }
+    if wants("f4") || group.contains("approach") {
+        cols.push("f4");
+    }
+    if wants("f5") {
+        cols.push("f5");
+    }
+    cols
+}
+
+fn section_group_tables(ctx: &mut Ctx) -> String {
+    let mut s = String::from(
+        "## Objective values per case and seed (layout of Table 7.3)\n\n\
+         Our competitive individual's evaluation objectives beside the thesis's (\"th.\"); \
+         wall time of our job against the thesis's CPU time per run. \"gen\" is the number of \
+         generations we ran (the thesis: 500 unless the case says otherwise); \"dim x / D\" the length \
+         of our decision vector / the thesis's count (nodes x parameters, fixed first node \
+         included); \"≈\" marks thesis values read off a figure.\n\n",
+    );
+    let mut groups: Vec<String> = Vec::new();
+    for c in &ctx.cat.cases {
+        let g = group_of(c);
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    for g in groups {
+        let cases: Vec<&Case> = ctx.cat.cases.iter().filter(|c| group_of(c) == g).collect();
+        if cases.iter().all(|c| ctx.runs(&c.id).is_empty()) {
+            let _ = writeln!(
+                s,
+                "### {g}\n\nNot run yet ({} cases: {}).\n",
+                cases.len(),
+                cases
+                    .iter()
+                    .map(|c| c.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            continue;
+        }
+        let cols = f_columns(&g, &cases);
+        let _ = writeln!(s, "### {g}\n");
+        let mut hdr: Vec<String> = vec![
+            "case".into(),
+            "seed".into(),
+            "gen".into(),
+            "dim x / D".into(),
+        ];
+        for c in &cols {
+            hdr.push(format!("f[{}]", &c[1..]));
+            hdr.push(format!("f[{}] th.", &c[1..]));
+        }
+        hdr.extend(
+            [
+                "feasible share",
+                "no-flight share",
+                "good",
+                "wall [s]",
+                "th. CPU [s]",
+            ]
+            .map(String::from),
+        );
+        let h: Vec<&str> = hdr.iter().map(String::as_str).collect();
+        s.push_str(&header(&h));
+        for case in &cases {
+            let runs = ctx.runs(&case.id);
+            if runs.is_empty() {
+                let mut cells = vec![case.id.clone(), "–".into(), "not run yet".into()];
+                cells.resize(hdr.len(), String::new());
+                s.push_str(&row(&cells));
+                continue;
+            }
+            for r in runs {
+                let mut cells = vec![
+                    case.id.clone(),
+                    if r.seed_no > 0 {
+                        r.seed_no.to_string()
+                    } else {
+                        r.run.seed.to_string()
+                    },
+                    r.run.generations.to_string(),
+                    format!("{} / {}", r.dim, r.thesis_dim),
+                ];
+                for c in &cols {
+                    cells.push(fval(r.comp_raw(c)));
+                    cells.push(thesis_f_cell(case, c, r.seed_no));
+                }
+                cells.push(format!("{:.0} %", 100.0 * r.feasible_share()));
+                cells.push(format!("{:.0} %", 100.0 * r.no_flight_share()));
+                cells.push(if r.good() { "yes" } else { "no" }.into());
+                cells.push(num(r.run.wall_time_s, 1));
+                cells.push(thesis_cpu_s(case, r.seed_no).map_or("–".into(), |v| num(v, 0)));
+                s.push_str(&row(&cells));
+            }
+        }
+        s.push('\n');
+        // Objective-space figures per case (seeds as series).
+        let mut links = Vec::new();
+        for case in &cases {
+            if let Some(p) = objective_figure(ctx, case) {
+                links.push(format!(
+                    "![{} final populations]({})",
+                    case.id,
+                    ctx.link(&p)
+                ));
+            }
+        }
+        if !links.is_empty() {
+            let _ = writeln!(
+                s,
+                "Final populations in the objective space of each run (one colour per seed; black \
+                 rings: the non-dominated set of all seeds), like thesis figures 7.4-7.8, 7.13-7.14 \
+                 and 7.25:\n"
+            );
+            for l in links {
+                let _ = writeln!(s, "{l}\n");
+            }
+        }
+    }
+    s
+}
+
+/// The thesis's f-value of a case and seed: the exact key (Table 7.3), else `<key>_approx`
+/// (read off a figure, shown with "≈"), else "–".
+pub fn thesis_f_cell(case: &Case, key: &str, seed_no: usize) -> String {
+    if let Some(v) = thesis_value(case, key, seed_no) {
+        return fval(v);
+    }
+    match thesis_value(case, &format!("{key}_approx"), seed_no) {
+        Some(v) => format!("≈{}", fval(v)),
+        None => "–".into(),
+    }
+}
+
+/// Thesis CPU time of a run, s: `cpu_time_s` per seed, else the case's `thesis_cpu_time_h`.
+pub fn thesis_cpu_s(case: &Case, seed_no: usize) -> Option<f64> {
+    thesis_any(case, &["cpu_time_s", "cpu_s"], seed_no)
+        .or(case.thesis_cpu_time_h.map(|h| h * 3600.0))
+}
+
+/// Objective scatter of a case's runs (final-stage objectives; seeds as series).
+fn objective_figure(ctx: &mut Ctx, case: &Case) -> Option<PathBuf> {
+    let runs = ctx.runs(&case.id);
+    let first = runs.first()?;
+    let names = first.run.objectives.clone();
+    if !(2..=ascent_plots::MAX_OBJECTIVES).contains(&names.len()) {
+        return None;
+    }
+    let mut series = Vec::new();
+    let mut all = Vec::new();
+    for r in runs {
+        if r.run.objectives != names {
+            continue;
+        }
+        let pts: Vec<Vec<f64>> = r
+            .run
+            .individuals
+            .iter()
+            .map(|i| i.f.clone())
+            .filter(|f| f.len() == names.len() && f.iter().all(|v| v.is_finite()))
+            .collect();
+        all.extend(pts.iter().cloned());
+        series.push((r.label(), pts));
+    }
+    let front = ascent_coordinator::algo::pareto::non_dominated_points(&all);
+    let p = ctx
+        .fig_dir()
+        .join(format!("{}-objectives.svg", file_stem(&case.id)));
+    match ascent_plots::objective_scatter(
+        &p,
+        &format!("{}: final populations ({})", case.id, case.source),
+        &names,
+        &series,
+        Some(&front),
+        Format::Svg,
+    ) {
+        Ok(()) => {
+            ctx.figures.push(p.clone());
+            Some(p)
+        }
+        Err(e) => {
+            ctx.warnings
+                .push(format!("{}: objective figure: {e}", case.id));
+            None
+        }
+    }
+}
+
+pub fn file_stem(id: &str) -> String {
+    id.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Keeps at most `n` samples (evenly spaced, first and last kept) for compact figures.
+pub fn thin(samples: &[Sample], n: usize) -> Vec<Sample> {
+    if samples.len() <= n || n < 2 {
+        return samples.to_vec();
+    }
+    let step = (samples.len() - 1) as f64 / (n - 1) as f64;
+    (0..n)
+        .map(|k| samples[((k as f64 * step).round() as usize).min(samples.len() - 1)].clone())
+        .collect()
+}
+
+/// Trajectory figures of a case's competitive individuals (every seed overlaid; controls of
+/// the best seed with its nodes). Returns the files.
+pub fn trajectory_figures(
+    out_dir: &Path,
+    case: &Case,
+    runs: &[RunView],
+    best: usize,
+) -> Result<Vec<PathBuf>> {
+    let stem = file_stem(&case.id);
+    let mut files = Vec::new();
+    let flown: Vec<(&RunView, &Flight)> = runs
+        .iter()
+        .filter_map(|r| r.flight.as_ref().map(|f| (r, f)))
+        .collect();
+    let Some(first) = flown.first() else {
+        return Ok(files);
+    };
+    let Some(problem) = first.0.problem.as_ref() else {
+        return Ok(files);
+    };
+    let lim = problem.config().constraints;
+    let samples: Vec<(String, Vec<Sample>)> = flown
+        .iter()
+        .map(|(r, f)| {
+            let s: Vec<Sample> = f.samples().filter(|s| s.is_finite()).cloned().collect();
+            (r.label(), thin(&s, 400))
+        })
+        .collect();
+    let p = out_dir.join(format!("{stem}-altitude-velocity.svg"));
+    let hv: Vec<(String, Vec<(f64, f64)>)> = samples
+        .iter()
+        .map(|(l, s)| (l.clone(), s.iter().map(|x| (x.vel_m_s, x.alt_m)).collect()))
+        .collect();
+    ascent_plots::altitude_velocity(
+        &p,
+        &format!(
+            "{}: altitude against velocity of the competitive individuals",
+            case.id
+        ),
+        &hv,
+        lim.q_max_pa,
+        lim.qdot_max_w_m2,
+        Format::Svg,
+    )?;
+    files.push(p);
+    let p = out_dir.join(format!("{stem}-time-histories.svg"));
+    let th: Vec<(String, &[Sample])> = samples
+        .iter()
+        .map(|(l, s)| (l.clone(), s.as_slice()))
+        .collect();
+    ascent_plots::time_histories(
+        &p,
+        &format!("{}: time histories of the competitive individuals", case.id),
+        &th,
+        Format::Svg,
+    )?;
+    files.push(p);
+    if let Some(r) = runs.get(best) {
+        if let (Some(problem), Some(flight), Some(ind)) = (&r.problem, &r.flight, r.comp_ind()) {
+            let curves = crate::figures::control_curves(problem, flight, Some(&ind.x), 400);
+            let p = out_dir.join(format!("{stem}-controls-energy.svg"));
+            ascent_plots::controls_vs_energy(
+                &p,
+                &format!(
+                    "{}: controls against E_hat, {} ({})",
+                    case.id,
+                    r.label(),
+                    phase_name(problem.phase())
+                ),
+                &curves,
+                Format::Svg,
+            )?;
+            files.push(p);
+        }
+    }
+    Ok(files)
+}
+
+/// Index (into `runs`) of the run whose competitive individual used the least fuel among the
+/// good/feasible ones (else the lowest f[1] + f[2]).
+pub fn best_run(runs: &[RunView]) -> Option<usize> {
+    let key = |r: &RunView| {
+        let f1 = fin(r.comp_raw("f1"));
+        let f2 = fin(r.comp_raw("f2"));
+        let ok = r.comp_ind().is_some_and(|i| i.feasible) || r.good();
+        let fuel = r.fin.map_or(f64::INFINITY, |f| fin(f.fuel_kg));
+        (if ok { 0 } else { 1 }, if ok { fuel } else { f1 + f2 })
+    };
+    (0..runs.len()).min_by(|&a, &b| {
+        let (ka, kb) = (key(&runs[a]), key(&runs[b]));
+        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+    })
+}
+
+/// Cases shown with the final-state tables and trajectory figures: every case whose group
+/// names a flight phase, plus the thesis's trajectory case (TVC-S2) when run.
+fn phase_cases<'c>(cat: &'c Catalogue) -> Vec<&'c Case> {
+    cat.cases
+        .iter()
+        .filter(|c| {
+            let g = c.group.to_ascii_lowercase();
+            g.contains("phase")
+                || g.contains("take-off")
+                || g.contains("pull-up")
+                || g.contains("mission")
+        })
+        .collect()
+}
+
+fn section_phase_tables(ctx: &mut Ctx) -> String {
+    let mut s = String::from(
+        "## Flight phases: final states (layout of Tables 7.13, 7.15 and 7.17)\n\n\
+         The competitive individual of each run re-flown by the simulator (`AscentProblem::fly`); \
+         \"th.\" the thesis's value. Fuel is the mass used in the phase.\n\n",
+    );
+    let cases = phase_cases(ctx.cat);
+    if cases.is_empty() {
+        s.push_str("The catalogue names no flight-phase cases.\n\n");
+        return s;
+    }
+    type Get = fn(&FinalState) -> f64;
+    let rows: [(&str, &[&str], Get, usize); 9] = [
+        ("m [kg]", &["m_kg", "m_f_kg", "mass_kg"], |f| f.m_kg, 0),
+        ("V [m/s]", &["v_m_s", "v_f_m_s", "vel_m_s"], |f| f.v_m_s, 1),
+        ("h [m]", &["h_m", "h_f_m", "alt_m"], |f| f.h_m, 1),
+        ("γ [deg]", &["gamma_deg", "gamma_f_deg"], |f| f.gamma_deg, 2),
+        ("α [deg]", &["alpha_deg", "alpha_f_deg"], |f| f.alpha_deg, 2),
+        ("φ [-]", &["phi", "phi_f"], |f| f.phi, 2),
+        (
+            "used fuel mass [kg]",
+            &["fuel_kg", "used_fuel_kg"],
+            |f| f.fuel_kg,
+            0,
+        ),
+        ("flight time [s]", &["t_s", "t_f_s", "time_s"], |f| f.t_s, 0),
+        (
+            "lift-off speed [m/s]",
+            &["lift_off_m_s", "liftoff_m_s"],
+            |f| f.lift_off_m_s.unwrap_or(f64::NAN),
+            1,
+        ),
+    ];
+    for case in cases {
+        let _ = writeln!(s, "### {} ({})\n", case.id, case.source);
+        if let Some(d) = case.extra.get("deviations").and_then(|v| v.as_str()) {
+            let _ = writeln!(s, "Catalogue note: {d}\n");
+        }
+        let runs = ctx.runs(&case.id);
+        if runs.is_empty() {
+            s.push_str("Not run yet.\n\n");
+            continue;
+        }
+        let mut hdr = vec!["".to_string()];
+        for r in runs {
+            let sn = if r.seed_no > 0 {
+                r.seed_no.to_string()
+            } else {
+                r.run.seed.to_string()
+            };
+            hdr.push(format!("seed {sn}"));
+            hdr.push(format!("seed {sn} th."));
+        }
+        let h: Vec<&str> = hdr.iter().map(String::as_str).collect();
+        s.push_str(&header(&h));
+        for (label, keys, get, d) in rows {
+            let any_ours = runs
+                .iter()
+                .any(|r| r.fin.as_ref().map(get).is_some_and(f64::is_finite));
+            let any_th = runs
+                .iter()
+                .any(|r| thesis_any(case, keys, r.seed_no).is_some());
+            if !any_ours && !any_th {
+                continue;
+            }
+            let mut cells = vec![label.to_string()];
+            for r in runs {
+                cells.push(r.fin.map_or("–".into(), |f| num(get(&f), d)));
+                cells.push(opt(thesis_any(case, keys, r.seed_no), d));
+            }
+            s.push_str(&row(&cells));
+        }
+        let mut cells = vec!["f[1] / f[2]".to_string()];
+        for r in runs {
+            cells.push(format!(
+                "{} / {}",
+                fval(r.comp_raw("f1")),
+                fval(r.comp_raw("f2"))
+            ));
+            cells.push(String::new());
+        }
+        s.push_str(&row(&cells));
+        let mut cells = vec!["max q [kPa] / Qdot [kW/m²] / n_a [g]".to_string()];
+        for r in runs {
+            cells.push(r.fin.map_or("–".into(), |f| {
+                format!(
+                    "{} / {} / {}",
+                    num(f.max_q_pa / 1e3, 1),
+                    num(f.max_qdot_w_m2 / 1e3, 0),
+                    num(f.max_n_a_g, 2)
+                )
+            }));
+            cells.push(String::new());
+        }
+        s.push_str(&row(&cells));
+        s.push('\n');
+        if let Some(best) = best_run(runs) {
+            match trajectory_figures(&ctx.fig_dir(), case, runs, best) {
+                Ok(files) => {
+                    let _ = writeln!(
+                        s,
+                        "Trajectories of the competitive individuals (like figures 7.28-7.37); the \
+                         controls are those of {} with its guidance nodes:\n",
+                        runs[best].label()
+                    );
+                    for f in &files {
+                        let _ = writeln!(s, "![{}]({})\n", case.id, ctx.link(f));
+                    }
+                    ctx.figures.extend(files);
+                }
+                Err(e) => ctx
+                    .warnings
+                    .push(format!("{}: trajectory figures: {e:#}", case.id)),
+            }
+        }
+    }
+    s
+}
+
+fn section_times(ctx: &Ctx) -> String {
+    let mut s = String::from("## Wall time per job against the thesis's CPU time\n\n");
+    let all: Vec<&RunView> = ctx.views.values().flatten().collect();
+    if all.is_empty() {
+        s.push_str("Not run yet.\n\n");
+        return s;
+    }
+    s.push_str(&header(&[
+        "case",
+        "seed",
+        "generations",
+        "population",
+        "islands",
+        "evaluations",
+        "wall [s]",
+        "wall per 500 gen [s]",
+        "thesis CPU [s]",
+        "thesis / ours (per 500 gen)",
+    ]));
+    for r in &all {
+        let case = ctx.cat.case(&r.run.case);
+        let pop: u32 = r
+            .run
+            .spec
+            .archipelago
+            .islands
+            .iter()
+            .map(|i| i.population)
+            .sum();
+        let per500 = if r.run.generations > 0 {
+            r.run.wall_time_s * 500.0 / f64::from(r.run.generations)
+        } else {
+            f64::NAN
+        };
+        let th = case.and_then(|c| thesis_cpu_s(c, r.seed_no));
+        s.push_str(&row(&[
+            r.run.case.clone(),
+            r.seed_no.to_string(),
+            r.run.generations.to_string(),
+            pop.to_string(),
+            r.run.spec.archipelago.islands.len().to_string(),
+            r.run.evaluations.to_string(),
+            num(r.run.wall_time_s, 1),
+            num(per500, 0),
+            opt(th, 0),
+            th.map_or("–".into(), |t| format!("{:.0}x", t / per500)),
+        ]));
+    }
+    s.push('\n');
+    s.push_str(
+        "\"wall per 500 gen\" scales a shortened run linearly to the thesis's 500 generations \
+         (trajectory lengths change as the population converges, so it is an estimate; only \
+         runs of 500 generations measure it).\n\n",
+    );
+    s
+}
+
+fn section_missing(ctx: &Ctx, meta: &ReportMeta) -> String {
+    let mut s = String::from("## Missing runs\n\n");
+    let mut missing = Vec::new();
+    for (case, seed, _) in &meta.planned {
+        if !ctx.runs(case).iter().any(|r| r.run.seed == *seed) {
+            missing.push(format!("{case} seed {seed}"));
+        }
+    }
+    let not_run: Vec<&str> = ctx
+        .cat
+        .cases
+        .iter()
+        .filter(|c| ctx.runs(&c.id).is_empty())
+        .map(|c| c.id.as_str())
+        .collect();
+    if missing.is_empty() {
+        s.push_str("Every job of this invocation's selection has a stored result.\n\n");
+    } else {
+        let _ = writeln!(
+            s,
+            "Selected but without a stored result ({}): {}.\n",
+            missing.len(),
+            missing.join(", ")
+        );
+    }
+    if !not_run.is_empty() {
+        let _ = writeln!(
+            s,
+            "Catalogue cases with no stored run at all ({} of {}): {}. Run them with \
+             `ascent reproduce --all --out DIR` (resumable: stored jobs are skipped).\n",
+            not_run.len(),
+            ctx.cat.cases.len(),
+            not_run.join(", ")
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reproduce::tests::{catalogue_in, TempDir};
+    use crate::reproduce::{plan_job, write_stored, StoredRun, KEPT_RAW, THESIS_SEEDS};
+    use ascent_shared::objectives::RAW_NAMES;
+    use ascent_shared::Problem;
+
+    fn hand_run(inds: &[(bool, f64, f64, f64)]) -> StoredRun {
+        // (feasible, f1, f2, f4)
+        let cat_dir = TempDir::new("hand");
+        let cat = catalogue_in(
+            &cat_dir.0,
+            &[("X", "x.toml", "g", crate::reproduce::tests::ACC_JOB)],
+        );
+        let job = plan_job(&cat, cat.case("X").unwrap(), 1, false).unwrap();
+        let r = ascent_proto::pb::JobResult {
+            state: ascent_proto::pb::JobState::Succeeded as i32,
+            raw_names: vec!["f1".into(), "f2".into(), "f4".into()],
+            populations: vec![ascent_proto::pb::IslandPopulation {
+                individuals: inds
+                    .iter()
+                    .map(|&(feasible, f1, f2, f4)| ascent_proto::pb::Individual {
+                        x: vec![],
+                        f: vec![f1, f2],
+                        raw: vec![f1, f2, f4],
+                        feasible,
+                        island: 0,
+                    })
+                    .collect(),
+                ..Default::default()
+            }],
+            ..Default::default()
+        };
+        StoredRun::from_result(&job, &r)
+    }
+
+    /// The rule on hand-made populations: a feasible individual wins with the lowest f[4];
+    /// without one, the lowest f[2] among f[1] <= 1e-3; without those, the lowest f[1] + f[2];
+    /// non-finite values rank last.
+    #[test]
+    fn competitive_rule_on_hand_made_population() {
+        let r = hand_run(&[
+            (false, 0.0, 0.0, 0.10),
+            (true, 0.0, 0.0, 0.45),
+            (true, -1e-4, 0.0, 0.44),
+            (false, 0.5, 0.0, 0.01),
+        ]);
+        assert_eq!(competitive_index(&r), Some(2));
+        let r = hand_run(&[
+            (false, 0.002, 0.001, 0.1),
+            (false, 0.0009, 0.20, 0.1),
+            (false, -0.0001, 0.02, 0.5),
+            (false, 0.0005, 0.02, 0.4),
+            (false, f64::NAN, 0.0, 0.0),
+        ]);
+        assert_eq!(competitive_index(&r), Some(3));
+        assert!(!is_good(&r, &r.individuals[1]));
+        assert!(is_good(&r, &r.individuals[3]));
+        let r = hand_run(&[
+            (false, 0.3, 0.3, 0.1),
+            (false, 0.01, 0.5, 0.1),
+            (false, 0.2, 0.2, 0.1),
+            (false, f64::INFINITY, 0.0, 0.0),
+        ]);
+        assert_eq!(competitive_index(&r), Some(2));
+        assert_eq!(competitive_index(&hand_run(&[])), None);
+    }
+
+    /// A stored run made by evaluating `n` decision vectors of a job's problem (quasi-random,
+    /// golden-ratio sequence within the bounds) with the simulator, as the workers do.
+    fn evaluated_run(cat: &Catalogue, case: &str, seed: u64, n: usize) -> StoredRun {
+        let job = plan_job(cat, cat.case(case).unwrap(), seed, true).unwrap();
+        let cfg =
+            ascent_coordinator::ascent_problem::config(job.spec.problem.ascent.as_ref().unwrap())
+                .unwrap();
+        let p = AscentProblem::new(cfg).unwrap();
+        let b = p.bounds();
+        let keep: Vec<usize> = KEPT_RAW
+            .iter()
+            .map(|k| RAW_NAMES.iter().position(|n| n == k).unwrap())
+            .collect();
+        let mut u = (seed % 1000) as f64 / 1000.0;
+        let individuals = (0..n)
+            .map(|_| {
+                let x: Vec<f64> = b
+                    .lower
+                    .iter()
+                    .zip(&b.upper)
+                    .map(|(lo, hi)| {
+                        u = (u + 0.618_033_988_749_895) % 1.0;
+                        lo + (hi - lo) * u
+                    })
+                    .collect();
+                let ev = p.evaluate(&x).unwrap();
+                StoredIndividual {
+                    island: 0,
+                    feasible: ev.feasible,
+                    f: ev.objectives.clone(),
+                    raw: keep.iter().map(|&i| ev.raw[i]).collect(),
+                    x,
+                }
+            })
+            .collect();
+        StoredRun {
+            format: crate::reproduce::STORE_FORMAT,
+            case: case.into(),
+            seed,
+            spec_hash: job.hash.clone(),
+            spec: job.spec.clone(),
+            job_id: "job-test".into(),
+            state: "succeeded".into(),
+            message: String::new(),
+            wall_time_s: 12.5,
+            evaluations: n as u64,
+            generations: job.spec.stop.generations,
+            hypervolume: 0.0,
+            reference_point: vec![],
+            objectives: p.objective_set().names(),
+            raw_names: KEPT_RAW.iter().map(|s| s.to_string()).collect(),
+            individuals,
+            hypervolume_history: vec![],
+            finished_unix_s: 1_800_000_000,
+            load_start: Some(1.0),
+            load_end: Some(1.5),
+            workers: 2,
+            coordinator: "local".into(),
+        }
+    }
+
+    const TAKE_OFF: &str = "seed = 1\n[problem.ascent]\nphase = \"take-off\"\n\
+        [[archipelago.islands]]\nalgorithm = \"moead\"\npopulation = 84\n[stop]\ngenerations = 150\n";
+    const PULL_UP: &str = "seed = 1\n[problem.ascent]\nphase = \"pull-up\"\n\
+        [[archipelago.islands]]\nalgorithm = \"moead\"\npopulation = 91\n[stop]\ngenerations = 150\n";
+
+    /// The report from stored runs made by real evaluations: the table holds the competitive
+    /// individual's stored f-values and the thesis's from the catalogue, the final-state table
+    /// the re-flown state (which must equal the stored raw final state: `fly` and `evaluate`
+    /// give the same bits), the mission's thesis arithmetic adds up the re-flown fuels, a
+    /// missing case says "not run yet", and the figures exist as SVG.
+    #[test]
+    fn report_from_stored_runs() {
+        let t = TempDir::new("report");
+        let cat_dir = t.0.join("cat");
+        std::fs::create_dir_all(&cat_dir).unwrap();
+        let acc = crate::reproduce::tests::ACC_JOB;
+        let mut cat = catalogue_in(
+            &cat_dir,
+            &[
+                ("CH1", "ch1.toml", "constraint-handling", acc),
+                ("CH2", "ch2.toml", "constraint-handling", acc),
+                ("Take-off", "to.toml", "phases", TAKE_OFF),
+                ("Acc-CN3.6", "acc.toml", "phases", acc),
+                ("Pull-up", "pu.toml", "phases", PULL_UP),
+            ],
+        );
+        cat.cases[0].thesis.insert(
+            "f1".into(),
+            toml::Value::Array(vec![toml::Value::Float(0.00962)]),
+        );
+        let out = t.0.join("out");
+        let mut runs = Vec::new();
+        for (case, n) in [
+            ("CH1", 6),
+            ("Take-off", 6),
+            ("Acc-CN3.6", 6),
+            ("Pull-up", 6),
+        ] {
+            let r = evaluated_run(&cat, case, THESIS_SEEDS[0], n);
+            write_stored(&out, &r).unwrap();
+            runs.push(r);
+        }
+        let meta = ReportMeta {
+            command: "ascent reproduce --quick".into(),
+            planned: vec![("CH2".into(), THESIS_SEEDS[0], String::new())],
+            ..Default::default()
+        };
+        let path = write_report(&out, &cat, &meta).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        // CH1: competitive f1 as stored, beside the thesis's 0.00962.
+        let ch1 = &runs[0];
+        let c = competitive_index(ch1).unwrap();
+        let f1 = fval(ch1.raw(&ch1.individuals[c], "f1"));
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("| CH1 | 1 |"))
+            .expect("CH1 row");
+        assert!(line.contains(&format!("| {f1} | 0.00962 |")), "{line}");
+        assert!(text.contains("| CH2 | – | not run yet |"), "CH2 missing");
+        assert!(text.contains("Selected but without a stored result (1): CH2 seed 3176319168"));
+        // Re-flown final states equal the stored raw final states.
+        let mut fuel = 0.0;
+        for r in &runs[1..] {
+            let v = RunView::new(r);
+            let ind = v.comp_ind().unwrap();
+            let f = v.fin.unwrap();
+            assert_eq!(f.m_kg, r.raw(ind, "m_f_kg"), "{}", r.case);
+            assert_eq!(f.h_m, r.raw(ind, "h_f_m"), "{}", r.case);
+            assert!(
+                (f.fuel_kg - r.raw(ind, "fuel_kg")).abs() < 1e-6,
+                "{}",
+                r.case
+            );
+            fuel += f.fuel_kg;
+        }
+        let pl = 136_079.0 - fuel - 58_968.0;
+        assert!(
+            text.contains(&format!("**{} kg**", num(pl, 0))),
+            "thesis-arithmetic payload {pl}"
+        );
+        assert!(
+            text.contains("3. **Flown chained**") || text.contains("3. Flown chained: could not")
+        );
+        for f in [
+            "figures/CH1-objectives.svg",
+            "figures/Take-off-altitude-velocity.svg",
+            "figures/Pull-up-time-histories.svg",
+            "figures/Acc-CN3_6-controls-energy.svg",
+        ] {
+            assert!(text.contains(f), "{f} not linked");
+            let svg = std::fs::read_to_string(out.join(f)).unwrap();
+            assert!(
+                svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+                "{f}"
+            );
+        }
+        assert!(text.contains("**not run yet**"));
+    }
+
+    #[test]
+    fn number_formats() {
+        assert_eq!(num(135_506.4, 0), "135,506");
+        assert_eq!(num(-388.2, 0), "-388");
+        assert_eq!(num(-0.2, 0), "0");
+        assert_eq!(num(f64::NAN, 1), "–");
+        assert_eq!(fval(-0.00013), "-0.00013");
+        assert_eq!(utc(0), "1970-01-01 00:00 UTC");
+        assert_eq!(utc(1_781_222_400), "2026-06-12 00:00 UTC");
+    }
+}

@@ -1,0 +1,1321 @@
+//! `ascent reproduce`: runs the thesis's experiments of the job catalogue
+//! (`examples/jobs/thesis/catalogue.toml`) on a coordinator and writes `DIR/REPORT.md`.
+//!
+//! * Selection: `--set NAME` (a catalogue set), `--all` (set `standard`), `--quick` (set `quick`
+//!   with each case's `quick_generations` and one seed unless `--seeds`), `--case ID` (repeatable).
+//! * Jobs go to `--coordinator URL` / `ASCENT_COORDINATOR`, or else to a local coordinator with two
+//!   workers started like `ascent demo` and stopped afterwards. One job runs at a time, so the
+//!   wall time of a job is the wall time of that job alone on the workers.
+//! * Resumable: every ended job is stored as `DIR/runs/<case>-<seed>/result.json` with the hash of
+//!   the submitted spec ([`spec_hash`]). A rerun skips jobs whose stored result succeeded with
+//!   the same hash; a changed spec (catalogue edit, other generations) is run again.
+//! * The report ([`crate::report`]) is regenerated from whatever is stored, after every run and
+//!   with `--report-only`.
+//!
+//! Must never: delete a stored result other than by replacing it with a newer run of the same
+//! case and seed, or leave a started coordinator or worker running when it returns.
+
+use anyhow::{anyhow, bail, Context, Result};
+use ascent_coordinator::rundir::state_name;
+use ascent_coordinator::spec::{self, JobSpec};
+use ascent_proto::pb;
+use ascent_proto::pb::coordinator_client::CoordinatorClient;
+use clap::Args;
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::{Deserialize, Serialize};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+use tonic::transport::Channel;
+
+/// The thesis's three seeds (section 7.1).
+pub const THESIS_SEEDS: [u64; 3] = [3176319168, 3747925739, 1501949093];
+
+/// Version of the stored `result.json` layout.
+pub const STORE_FORMAT: u32 = 1;
+
+/// Raw components kept per individual in the store (the report uses only these).
+pub const KEPT_RAW: &[&str] = &[
+    "f1",
+    "f2",
+    "f3",
+    "f4",
+    "f5",
+    "f6",
+    "f7",
+    "p_nf",
+    "t_f_s",
+    "h_f_m",
+    "v_f_m_s",
+    "gamma_f_deg",
+    "m_f_kg",
+    "fuel_kg",
+    "e_hat_f",
+    "max_q_pa",
+    "max_qdot_w_m2",
+    "max_n_a_g",
+    "viol_q",
+    "viol_qdot",
+    "viol_na",
+    "payload_kg",
+    "dv_circ_m_s",
+];
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Catalogue set to run (see `sets` in catalogue.toml).
+    #[arg(long, conflicts_with_all = ["all", "quick"])]
+    set: Option<String>,
+    /// Run the set `standard` (the thesis's experiments at their settings).
+    #[arg(long, conflicts_with = "quick")]
+    all: bool,
+    /// Run the set `quick`: each case's `quick_generations`, one seed unless --seeds.
+    #[arg(long)]
+    quick: bool,
+    /// Only these case ids (repeatable; within the chosen set, or any case without a set).
+    #[arg(long = "case", value_name = "ID")]
+    cases: Vec<String>,
+    /// Seeds, space or comma separated (default: the thesis's three; --quick: the first).
+    #[arg(long)]
+    seeds: Option<String>,
+    /// Coordinator URL; without it a local coordinator and two workers are started.
+    #[arg(long, env = "ASCENT_COORDINATOR")]
+    coordinator: Option<String>,
+    /// Output directory: runs/ (stored results), figures/, REPORT.md.
+    #[arg(long)]
+    out: PathBuf,
+    /// Catalogue file (default: examples/jobs/thesis/catalogue.toml of the current directory or
+    /// of the source tree).
+    #[arg(long)]
+    catalogue: Option<PathBuf>,
+    /// Do not run anything: write the report from the stored results.
+    #[arg(long)]
+    report_only: bool,
+    /// List the selected jobs and whether a stored result is reused, then stop.
+    #[arg(long)]
+    dry_run: bool,
+    /// Threads of each local worker.
+    #[arg(long, default_value_t = 1)]
+    worker_threads: usize,
+    /// Stop after this many jobs were run in this invocation (the rest stays for a rerun).
+    #[arg(long)]
+    max_jobs: Option<usize>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Catalogue
+// ---------------------------------------------------------------------------------------------
+
+/// One case of the catalogue (`[[case]]`).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+pub struct Case {
+    pub id: String,
+    pub file: String,
+    #[serde(default)]
+    pub sets: Vec<String>,
+    #[serde(default)]
+    pub group: String,
+    #[serde(default)]
+    pub source: String,
+    #[serde(default)]
+    pub thesis_cpu_time_h: Option<f64>,
+    #[serde(default)]
+    pub quick_generations: Option<u32>,
+    /// The thesis's numbers for the case (keys in examples/jobs/thesis/README.md).
+    #[serde(default)]
+    pub thesis: toml::Table,
+    /// Anything else the catalogue says about the case.
+    #[serde(flatten)]
+    pub extra: toml::Table,
+}
+
+/// The catalogue: global thesis figures and the cases.
+#[derive(Debug, Clone)]
+pub struct Catalogue {
+    pub path: PathBuf,
+    pub dir: PathBuf,
+    pub thesis: toml::Table,
+    pub cases: Vec<Case>,
+}
+
+#[derive(Debug, Deserialize)]
+struct CatalogueFile {
+    #[serde(default)]
+    thesis: toml::Table,
+    #[serde(default)]
+    case: Vec<Case>,
+}
+
+impl Catalogue {
+    /// Parses a catalogue; job files are relative to its directory.
+    pub fn parse(text: &str, path: &Path) -> Result<Catalogue> {
+        let f: CatalogueFile =
+            toml::from_str(text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let mut seen = std::collections::BTreeSet::new();
+        for c in &f.case {
+            if !seen.insert(c.id.clone()) {
+                bail!("{}: case id `{}` appears twice", path.display(), c.id);
+            }
+        }
+        Ok(Catalogue {
+            path: path.to_path_buf(),
+            dir: path
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from(".")),
+            thesis: f.thesis,
+            cases: f.case,
+        })
+    }
+
+    pub fn load(path: &Path) -> Result<Catalogue> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read the catalogue {}", path.display()))?;
+        Self::parse(&text, path)
+    }
+
+    pub fn case(&self, id: &str) -> Option<&Case> {
+        self.cases.iter().find(|c| c.id == id)
+    }
+
+    /// A number of `[thesis]`.
+    pub fn thesis_f64(&self, key: &str) -> Option<f64> {
+        toml_f64(self.thesis.get(key)?)
+    }
+
+    /// A string of `[thesis]`.
+    pub fn thesis_str(&self, key: &str) -> Option<String> {
+        self.thesis
+            .get(key)
+            .and_then(|v| v.as_str())
+            .map(str::to_string)
+    }
+}
+
+/// A TOML number as f64 (integers too).
+pub fn toml_f64(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// The catalogue file: the flag, else `examples/jobs/thesis/catalogue.toml` under the current
+/// directory, else under the source tree this binary was built from.
+pub fn find_catalogue(flag: Option<&Path>) -> Result<PathBuf> {
+    if let Some(p) = flag {
+        return Ok(p.to_path_buf());
+    }
+    let rel = Path::new("examples/jobs/thesis/catalogue.toml");
+    if rel.is_file() {
+        return Ok(rel.to_path_buf());
+    }
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel);
+    if src.is_file() {
+        return Ok(src);
+    }
+    bail!(
+        "no catalogue at {} or {} (give --catalogue FILE)",
+        rel.display(),
+        src.display()
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// Selection and job specs
+// ---------------------------------------------------------------------------------------------
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selection {
+    /// Set name (`standard`, `quick`, ...), None = every case named with `--case`.
+    pub set: Option<String>,
+    pub quick: bool,
+    pub seeds: Vec<u64>,
+    pub cases: Vec<String>,
+}
+
+/// One job to run: a case at one seed.
+#[derive(Debug, Clone)]
+pub struct PlannedJob {
+    pub case: String,
+    pub seed: u64,
+    pub spec: JobSpec,
+    pub hash: String,
+}
+
+pub fn run_key(case: &str, seed: u64) -> String {
+    let safe: String = case
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("{safe}-{seed}")
+}
+
+/// Parses `"S1 S2 S3"` or `"S1,S2"`.
+pub fn parse_seeds(s: &str) -> Result<Vec<u64>> {
+    let seeds: Vec<u64> = s
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|t| !t.is_empty())
+        .map(|t| {
+            t.parse::<u64>()
+                .map_err(|e| anyhow!("--seeds: `{t}` is not a seed: {e}"))
+        })
+        .collect::<Result<_>>()?;
+    if seeds.is_empty() {
+        bail!("--seeds: no seed given");
+    }
+    Ok(seeds)
+}
+
+impl Selection {
+    pub fn from_args(a: &ReproduceArgs) -> Result<Selection> {
+        let set = if a.quick {
+            Some("quick".to_string())
+        } else if a.all {
+            Some("standard".to_string())
+        } else if let Some(s) = &a.set {
+            Some(s.clone())
+        } else if a.cases.is_empty() {
+            bail!("choose what to run: --set NAME, --all, --quick or --case ID");
+        } else {
+            None
+        };
+        let seeds = match &a.seeds {
+            Some(s) => parse_seeds(s)?,
+            None if a.quick => vec![THESIS_SEEDS[0]],
+            None => THESIS_SEEDS.to_vec(),
+        };
+        Ok(Selection {
+            set,
+            quick: a.quick,
+            seeds,
+            cases: a.cases.clone(),
+        })
+    }
+
+    /// The selected cases, in catalogue order.
+    pub fn cases<'a>(&self, cat: &'a Catalogue) -> Result<Vec<&'a Case>> {
+        for id in &self.cases {
+            if cat.case(id).is_none() {
+                bail!("--case {id}: no such case in {}", cat.path.display());
+            }
+        }
+        let v: Vec<&Case> = cat
+            .cases
+            .iter()
+            .filter(|c| self.set.as_ref().is_none_or(|s| c.sets.contains(s)))
+            .filter(|c| self.cases.is_empty() || self.cases.contains(&c.id))
+            .collect();
+        if v.is_empty() {
+            bail!(
+                "no case of {} is in the selection (set {:?}, cases {:?})",
+                cat.path.display(),
+                self.set,
+                self.cases
+            );
+        }
+        Ok(v)
+    }
+}
+
+/// Scales the generation counts of a job to `generations`: `stop.generations` and every
+/// stage's `start_generation` proportionally (rounded, kept strictly increasing and below the
+/// new total), so that a staged case keeps its shape in a quick run.
+pub fn scale_generations(job: &mut JobSpec, generations: u32) {
+    let old = job.stop.generations.max(1);
+    job.stop.generations = generations;
+    let mut last: Option<u32> = None;
+    for st in &mut job.stages {
+        let g = st.start_generation;
+        if g == 0 {
+            last = Some(0);
+            continue;
+        }
+        let scaled = ((f64::from(g) * f64::from(generations) / f64::from(old)).round() as u32)
+            .max(last.map_or(0, |l| l + 1))
+            .min(generations.saturating_sub(1));
+        st.start_generation = scaled;
+        last = Some(scaled);
+    }
+}
+
+/// Builds the job of `case` at `seed`.
+pub fn plan_job(cat: &Catalogue, case: &Case, seed: u64, quick: bool) -> Result<PlannedJob> {
+    let path = cat.dir.join(&case.file);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("case {}: cannot read {}", case.id, path.display()))?;
+    let mut job =
+        spec::from_toml(&text).map_err(|e| anyhow!("case {}: {}: {e}", case.id, path.display()))?;
+    job.seed = seed;
+    job.name = format!("{}-{}", case.id, seed);
+    if quick {
+        if let Some(g) = case.quick_generations {
+            scale_generations(&mut job, g);
+        }
+    }
+    job.validate()
+        .map_err(|e| anyhow!("case {}: {}: {e}", case.id, path.display()))?;
+    let hash = spec_hash(&job)?;
+    Ok(PlannedJob {
+        case: case.id.clone(),
+        seed,
+        spec: job,
+        hash,
+    })
+}
+
+/// JSON with every object's keys sorted (independent of serde_json's map features).
+fn canonical_json(v: &serde_json::Value, out: &mut String) {
+    match v {
+        serde_json::Value::Object(m) => {
+            let mut keys: Vec<&String> = m.keys().collect();
+            keys.sort();
+            out.push('{');
+            for (i, k) in keys.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                out.push_str(&serde_json::Value::String((*k).clone()).to_string());
+                out.push(':');
+                canonical_json(&m[*k], out);
+            }
+            out.push('}');
+        }
+        serde_json::Value::Array(a) => {
+            out.push('[');
+            for (i, x) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                canonical_json(x, out);
+            }
+            out.push(']');
+        }
+        other => out.push_str(&other.to_string()),
+    }
+}
+
+/// FNV-1a, 64 bit.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Hash of a submitted spec: FNV-1a 64 of its canonical JSON (keys sorted), as
+/// `fnv1a64:<16 hex digits>`. Any change of the spec (seed, generations, a parameter, the name)
+/// changes it.
+pub fn spec_hash(job: &JobSpec) -> Result<String> {
+    let v = serde_json::to_value(job).context("serialising the job spec")?;
+    let mut s = String::new();
+    canonical_json(&v, &mut s);
+    Ok(format!("fnv1a64:{:016x}", fnv1a64(s.as_bytes())))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Store
+// ---------------------------------------------------------------------------------------------
+
+/// Serde of `Vec<f64>` with non-finite values as `null` (JSON has no NaN).
+mod nanvec {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        let o: Vec<Option<f64>> = v.iter().map(|x| x.is_finite().then_some(*x)).collect();
+        o.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let o: Vec<Option<f64>> = Vec::deserialize(d)?;
+        Ok(o.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+    }
+}
+
+/// One individual of a final population.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredIndividual {
+    pub island: u32,
+    pub feasible: bool,
+    /// Final-stage objectives.
+    #[serde(with = "nanvec")]
+    pub f: Vec<f64>,
+    /// Raw components named in [`StoredRun::raw_names`].
+    #[serde(with = "nanvec")]
+    pub raw: Vec<f64>,
+    pub x: Vec<f64>,
+}
+
+/// A stored job result (`DIR/runs/<case>-<seed>/result.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StoredRun {
+    pub format: u32,
+    pub case: String,
+    pub seed: u64,
+    pub spec_hash: String,
+    pub spec: JobSpec,
+    pub job_id: String,
+    /// `succeeded`, `failed`, `cancelled`.
+    pub state: String,
+    #[serde(default)]
+    pub message: String,
+    pub wall_time_s: f64,
+    pub evaluations: u64,
+    pub generations: u32,
+    pub hypervolume: f64,
+    #[serde(with = "nanvec")]
+    pub reference_point: Vec<f64>,
+    pub objectives: Vec<String>,
+    pub raw_names: Vec<String>,
+    /// Final populations of every island.
+    pub individuals: Vec<StoredIndividual>,
+    /// Union hypervolume per generation (generation, value).
+    #[serde(default)]
+    pub hypervolume_history: Vec<(u32, f64)>,
+    /// Unix time the job ended, s.
+    pub finished_unix_s: u64,
+    /// `/proc/loadavg` 1-minute load when the job started and ended (None off Linux).
+    #[serde(default)]
+    pub load_start: Option<f64>,
+    #[serde(default)]
+    pub load_end: Option<f64>,
+    /// Workers the coordinator listed when the job ended.
+    #[serde(default)]
+    pub workers: usize,
+    /// `local` (started by `ascent reproduce`) or the coordinator URL.
+    #[serde(default)]
+    pub coordinator: String,
+}
+
+impl StoredRun {
+    /// Index of a kept raw component.
+    pub fn raw_index(&self, name: &str) -> Option<usize> {
+        self.raw_names.iter().position(|n| n == name)
+    }
+
+    /// A kept raw component of an individual (NaN when absent).
+    pub fn raw(&self, ind: &StoredIndividual, name: &str) -> f64 {
+        self.raw_index(name)
+            .and_then(|i| ind.raw.get(i).copied())
+            .unwrap_or(f64::NAN)
+    }
+
+    pub fn succeeded(&self) -> bool {
+        self.state == "succeeded"
+    }
+
+    /// From a coordinator result: the final populations with the [`KEPT_RAW`] components.
+    pub fn from_result(job: &PlannedJob, r: &pb::JobResult) -> StoredRun {
+        let idx: Vec<(String, Option<usize>)> = KEPT_RAW
+            .iter()
+            .map(|n| (n.to_string(), r.raw_names.iter().position(|m| m == n)))
+            .filter(|(_, i)| i.is_some())
+            .collect();
+        let individuals = r
+            .populations
+            .iter()
+            .flat_map(|p| p.individuals.iter().map(move |i| (p.island, i)))
+            .map(|(island, i)| StoredIndividual {
+                island,
+                feasible: i.feasible,
+                f: i.f.clone(),
+                raw: idx
+                    .iter()
+                    .map(|(_, k)| k.and_then(|k| i.raw.get(k).copied()).unwrap_or(f64::NAN))
+                    .collect(),
+                x: i.x.clone(),
+            })
+            .collect();
+        StoredRun {
+            format: STORE_FORMAT,
+            case: job.case.clone(),
+            seed: job.seed,
+            spec_hash: job.hash.clone(),
+            spec: job.spec.clone(),
+            job_id: r.job_id.clone(),
+            state: state_name(r.state).to_string(),
+            message: r.message.clone(),
+            wall_time_s: r.wall_time_s,
+            evaluations: r.evaluations,
+            generations: r.generations,
+            hypervolume: r.hypervolume,
+            reference_point: r.reference_point.clone(),
+            objectives: r.objectives.clone(),
+            raw_names: idx.into_iter().map(|(n, _)| n).collect(),
+            individuals,
+            hypervolume_history: r
+                .hypervolume_history
+                .iter()
+                .map(|h| (h.generation, h.union))
+                .collect(),
+            finished_unix_s: unix_now(),
+            load_start: None,
+            load_end: None,
+            workers: 0,
+            coordinator: String::new(),
+        }
+    }
+}
+
+pub fn unix_now() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0)
+}
+
+/// The 1-minute load average (Linux `/proc/loadavg`).
+pub fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// `DIR/runs`.
+pub fn runs_dir(out: &Path) -> PathBuf {
+    out.join("runs")
+}
+
+pub fn stored_path(out: &Path, case: &str, seed: u64) -> PathBuf {
+    runs_dir(out).join(run_key(case, seed)).join("result.json")
+}
+
+/// Reads a stored result (None when absent; an unreadable file is an error).
+pub fn read_stored(path: &Path) -> Result<Option<StoredRun>> {
+    match std::fs::read_to_string(path) {
+        Ok(t) => {
+            let r: StoredRun = serde_json::from_str(&t)
+                .with_context(|| format!("{}: not a stored result", path.display()))?;
+            Ok(Some(r))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("cannot read {}", path.display())),
+    }
+}
+
+/// Writes a stored result (compact JSON, through a temporary file and a rename).
+pub fn write_stored(out: &Path, run: &StoredRun) -> Result<PathBuf> {
+    let path = stored_path(out, &run.case, run.seed);
+    let dir = path.parent().context("stored path has no parent")?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let tmp = dir.join("result.json.tmp");
+    std::fs::write(&tmp, serde_json::to_string(run)? + "\n")
+        .with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, &path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(path)
+}
+
+/// Why a planned job is or is not run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Plan {
+    /// A succeeded result with the same spec hash is stored.
+    Reuse,
+    /// Nothing stored.
+    New,
+    /// A result is stored for another spec.
+    Changed { stored_hash: String },
+    /// The stored run did not succeed.
+    Retry { state: String },
+}
+
+/// Decides whether `job` must run, from what is stored under `out`.
+pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
+    Ok(match read_stored(&stored_path(out, &job.case, job.seed))? {
+        None => Plan::New,
+        Some(r) if r.spec_hash != job.hash => Plan::Changed {
+            stored_hash: r.spec_hash,
+        },
+        Some(r) if !r.succeeded() => Plan::Retry { state: r.state },
+        Some(_) => Plan::Reuse,
+    })
+}
+
+/// Every stored result under `DIR/runs` (unreadable ones are reported and skipped).
+pub fn load_all_stored(out: &Path) -> Vec<StoredRun> {
+    let mut v = Vec::new();
+    let Ok(rd) = std::fs::read_dir(runs_dir(out)) else {
+        return v;
+    };
+    let mut dirs: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    dirs.sort();
+    for d in dirs {
+        match read_stored(&d.join("result.json")) {
+            Ok(Some(r)) => v.push(r),
+            Ok(None) => {}
+            Err(e) => eprintln!("warning: {e:#}"),
+        }
+    }
+    v
+}
+
+// ---------------------------------------------------------------------------------------------
+// Coordinator and workers
+// ---------------------------------------------------------------------------------------------
+
+fn runtime() -> Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")
+}
+
+async fn connect(url: &str) -> Result<CoordinatorClient<Channel>> {
+    let url = ascent_coordinator::dispatch::normalise_address(url);
+    let ch = tonic::transport::Endpoint::from_shared(url.clone())
+        .with_context(|| format!("bad coordinator URL `{url}`"))?
+        .connect_timeout(Duration::from_secs(5))
+        .connect()
+        .await
+        .with_context(|| format!("cannot reach the coordinator at {url}"))?;
+    Ok(CoordinatorClient::new(ch)
+        .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
+        .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES))
+}
+
+fn status_err(s: tonic::Status) -> anyhow::Error {
+    anyhow!("{:?}: {}", s.code(), s.message())
+}
+
+/// A child process stopped (SIGTERM, then kill after 3 s) when dropped.
+struct ChildGuard(Child);
+
+impl Drop for ChildGuard {
+    fn drop(&mut self) {
+        #[cfg(unix)]
+        {
+            let pid = self.0.id().to_string();
+            let _ = Command::new("kill").args(["-TERM", &pid]).status();
+            let t0 = Instant::now();
+            while t0.elapsed() < Duration::from_secs(3) {
+                if let Ok(Some(_)) = self.0.try_wait() {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(50));
+            }
+        }
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn spawn_with_address(bin: &Path, args: &[String], name: &str) -> Result<(ChildGuard, String)> {
+    use std::io::BufRead;
+    let mut child = Command::new(bin)
+        .args(args)
+        .arg("--print-address")
+        .env(
+            "RUST_LOG",
+            std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
+        )
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .with_context(|| format!("cannot start {}", bin.display()))?;
+    let stdout = child.stdout.take().context("no stdout")?;
+    let guard = ChildGuard(child);
+    let mut line = String::new();
+    std::io::BufReader::new(stdout).read_line(&mut line)?;
+    let addr = line
+        .trim()
+        .strip_prefix("listening on ")
+        .ok_or_else(|| anyhow!("{name} did not report its address (got `{}`)", line.trim()))?
+        .to_string();
+    Ok((guard, addr))
+}
+
+/// A local coordinator with two workers (as `ascent demo`), stopped when dropped.
+struct LocalService {
+    url: String,
+    // Dropped in order: workers first, then the coordinator, then the temporary run dir.
+    workers: Vec<ChildGuard>,
+    coordinator: Option<ChildGuard>,
+    run_dir: PathBuf,
+}
+
+impl Drop for LocalService {
+    fn drop(&mut self) {
+        self.workers.clear();
+        self.coordinator = None;
+        let _ = std::fs::remove_dir_all(&self.run_dir);
+    }
+}
+
+fn start_local(worker_threads: usize) -> Result<LocalService> {
+    let coord_bin = crate::service::sibling_binary("ascent-coordinator")?;
+    let worker_bin = crate::service::sibling_binary("ascent-worker")?;
+    let run_dir = std::env::temp_dir().join(format!("ascent-reproduce-{}", std::process::id()));
+    std::fs::create_dir_all(&run_dir).with_context(|| format!("creating {}", run_dir.display()))?;
+    let (coord, caddr) = spawn_with_address(
+        &coord_bin,
+        &[
+            "--listen".into(),
+            "127.0.0.1:0".into(),
+            "--run-dir".into(),
+            run_dir.display().to_string(),
+        ],
+        "ascent-coordinator",
+    )?;
+    let url = format!("http://{caddr}");
+    let mut svc = LocalService {
+        url: url.clone(),
+        workers: Vec::new(),
+        coordinator: Some(coord),
+        run_dir,
+    };
+    eprintln!("reproduce: local coordinator at {url}");
+    for _ in 0..2 {
+        let (g, waddr) = spawn_with_address(
+            &worker_bin,
+            &[
+                "--listen".into(),
+                "127.0.0.1:0".into(),
+                "--coordinator".into(),
+                url.clone(),
+                "--threads".into(),
+                worker_threads.to_string(),
+            ],
+            "ascent-worker",
+        )?;
+        eprintln!("reproduce: local worker at http://{waddr}");
+        svc.workers.push(g);
+    }
+    Ok(svc)
+}
+
+/// Waits until the coordinator lists `n` healthy workers (or 20 s pass).
+async fn wait_workers(c: &mut CoordinatorClient<Channel>, n: usize) -> usize {
+    let t0 = Instant::now();
+    loop {
+        let k = c
+            .list_workers(pb::ListWorkersRequest {})
+            .await
+            .map(|r| r.into_inner().workers.iter().filter(|w| w.healthy).count())
+            .unwrap_or(0);
+        if k >= n || t0.elapsed() > Duration::from_secs(20) {
+            return k;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running
+// ---------------------------------------------------------------------------------------------
+
+/// Live progress over all jobs: bars on a terminal, a plain line per tenth of a job otherwise.
+struct RunProgress {
+    multi: Option<MultiProgress>,
+    overall: Option<ProgressBar>,
+    job: Option<ProgressBar>,
+    total_jobs: usize,
+    last_tenth: u64,
+}
+
+impl RunProgress {
+    fn new(total_jobs: usize) -> RunProgress {
+        let bars = std::io::stderr().is_terminal();
+        let multi = bars.then(|| MultiProgress::with_draw_target(ProgressDrawTarget::stderr()));
+        let overall = multi.as_ref().map(|m| {
+            let b = m.add(ProgressBar::new(total_jobs as u64));
+            b.set_style(
+                ProgressStyle::with_template(
+                    "jobs [{bar:30}] {pos}/{len} elapsed {elapsed} ETA {eta} {msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            b
+        });
+        RunProgress {
+            multi,
+            overall,
+            job: None,
+            total_jobs,
+            last_tenth: 0,
+        }
+    }
+
+    fn start_job(&mut self, k: usize, job: &PlannedJob) {
+        self.last_tenth = 0;
+        let gens = u64::from(job.spec.stop.generations);
+        if let Some(m) = &self.multi {
+            let b = m.add(ProgressBar::new(gens));
+            b.set_style(
+                ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+            );
+            b.set_prefix(format!("{} seed {}", job.case, job.seed));
+            self.job = Some(b);
+        } else {
+            eprintln!(
+                "[{}/{}] {} seed {}: {} generations, submitting",
+                k + 1,
+                self.total_jobs,
+                job.case,
+                job.seed,
+                gens
+            );
+        }
+    }
+
+    fn event(&mut self, job: &PlannedJob, e: &pb::ProgressEvent) {
+        let gens = u64::from(job.spec.stop.generations.max(1));
+        if let Some(b) = &self.job {
+            b.set_position(u64::from(e.generation));
+            b.set_message(format!(
+                "{:.0} eval/s, feasible {}, best {}, {:.0} s",
+                e.evaluations_per_second,
+                e.feasible,
+                crate::progress::fmt_vec(&e.best),
+                e.wall_time_s
+            ));
+        } else {
+            let tenth = u64::from(e.generation) * 10 / gens;
+            if tenth > self.last_tenth {
+                self.last_tenth = tenth;
+                eprintln!(
+                    "  {} seed {}: gen {}/{} ({:.0} eval/s, feasible {}, best {}, {:.0} s)",
+                    job.case,
+                    job.seed,
+                    e.generation,
+                    gens,
+                    e.evaluations_per_second,
+                    e.feasible,
+                    crate::progress::fmt_vec(&e.best),
+                    e.wall_time_s
+                );
+            }
+        }
+    }
+
+    fn end_job(&mut self, line: String) {
+        if let Some(b) = self.job.take() {
+            b.finish_and_clear();
+        }
+        match (&self.multi, &self.overall) {
+            (Some(m), Some(o)) => {
+                let _ = m.println(&line);
+                o.inc(1);
+            }
+            _ => eprintln!("{line}"),
+        }
+    }
+
+    fn finish(&mut self) {
+        if let Some(o) = &self.overall {
+            o.abandon();
+        }
+    }
+}
+
+/// Submits one job, follows it and returns its result.
+async fn run_one(
+    c: &mut CoordinatorClient<Channel>,
+    job: &PlannedJob,
+    progress: &mut RunProgress,
+) -> Result<pb::JobResult> {
+    let id = c
+        .submit_job(pb::SubmitJobRequest {
+            spec: Some(pb::JobSpec::from(&job.spec)),
+            ..Default::default()
+        })
+        .await
+        .map_err(status_err)?
+        .into_inner()
+        .job_id;
+    let mut stream = c
+        .watch_job(pb::JobId { job_id: id.clone() })
+        .await
+        .map_err(status_err)?
+        .into_inner();
+    loop {
+        tokio::select! {
+            m = stream.message() => {
+                match m.map_err(status_err)? {
+                    Some(ev) => progress.event(job, &ev),
+                    None => break,
+                }
+            }
+            _ = tokio::signal::ctrl_c() => {
+                let _ = c.cancel_job(pb::JobId { job_id: id.clone() }).await;
+                bail!("interrupted: job {id} ({} seed {}) cancelled; stored results are kept", job.case, job.seed);
+            }
+        }
+    }
+    loop {
+        match c.get_result(pb::JobId { job_id: id.clone() }).await {
+            Ok(r) => return Ok(r.into_inner()),
+            Err(s) if s.code() == tonic::Code::FailedPrecondition => {
+                tokio::time::sleep(Duration::from_millis(200)).await;
+            }
+            Err(s) => return Err(status_err(s)),
+        }
+    }
+}
+
+/// Runs the jobs that need running, storing each result as it ends. Returns the number run.
+fn run_jobs(
+    out: &Path,
+    jobs: &[&PlannedJob],
+    coordinator: Option<&str>,
+    worker_threads: usize,
+) -> Result<usize> {
+    if jobs.is_empty() {
+        return Ok(0);
+    }
+    let local = match coordinator {
+        Some(_) => None,
+        None => Some(start_local(worker_threads)?),
+    };
+    let url = coordinator
+        .map(str::to_string)
+        .or_else(|| local.as_ref().map(|l| l.url.clone()))
+        .context("no coordinator")?;
+    let label = if local.is_some() {
+        "local".to_string()
+    } else {
+        url.clone()
+    };
+    let rt = runtime()?;
+    let result = rt.block_on(async {
+        let mut c = connect(&url).await?;
+        let n_workers = wait_workers(&mut c, if local.is_some() { 2 } else { 1 }).await;
+        if n_workers == 0 {
+            bail!("the coordinator at {url} has no healthy worker");
+        }
+        let mut progress = RunProgress::new(jobs.len());
+        let mut done = 0;
+        let mut failed = Vec::new();
+        for (k, job) in jobs.iter().enumerate() {
+            progress.start_job(k, job);
+            let load_start = load_average();
+            let r = match run_one(&mut c, job, &mut progress).await {
+                Ok(r) => r,
+                Err(e) => {
+                    progress.finish();
+                    return Err(e);
+                }
+            };
+            let mut stored = StoredRun::from_result(job, &r);
+            stored.load_start = load_start;
+            stored.load_end = load_average();
+            stored.workers = c
+                .list_workers(pb::ListWorkersRequest {})
+                .await
+                .map(|w| w.into_inner().workers.len())
+                .unwrap_or(n_workers);
+            stored.coordinator = label.clone();
+            let path = write_stored(out, &stored)?;
+            if !stored.succeeded() {
+                failed.push(format!("{} seed {}: {}", job.case, job.seed, stored.state));
+            }
+            progress.end_job(format!(
+                "[{}/{}] {} seed {}: {} in {:.1} s, {} evaluations -> {}",
+                k + 1,
+                jobs.len(),
+                job.case,
+                job.seed,
+                stored.state,
+                stored.wall_time_s,
+                stored.evaluations,
+                path.display()
+            ));
+            done += 1;
+        }
+        progress.finish();
+        if !failed.is_empty() {
+            eprintln!(
+                "warning: {} jobs did not succeed: {}",
+                failed.len(),
+                failed.join("; ")
+            );
+        }
+        Ok(done)
+    });
+    drop(local);
+    result
+}
+
+pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let cat_path = find_catalogue(a.catalogue.as_deref())?;
+    let cat = Catalogue::load(&cat_path)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let sel = if a.report_only && a.set.is_none() && !a.all && !a.quick && a.cases.is_empty() {
+        None
+    } else {
+        Some(Selection::from_args(&a)?)
+    };
+    let mut planned = Vec::new();
+    if let Some(sel) = &sel {
+        for case in sel.cases(&cat)? {
+            for &seed in &sel.seeds {
+                planned.push(plan_job(&cat, case, seed, sel.quick)?);
+            }
+        }
+    }
+    let mut to_run = Vec::new();
+    let mut reused = 0;
+    for j in &planned {
+        let p = plan_for(&a.out, j)?;
+        if a.dry_run {
+            eprintln!(
+                "{:<14} seed {:>10}: {:>4} generations, {} -> {:?}",
+                j.case, j.seed, j.spec.stop.generations, j.hash, p
+            );
+        }
+        match p {
+            Plan::Reuse => reused += 1,
+            _ => to_run.push(j),
+        }
+    }
+    if let Some(m) = a.max_jobs {
+        to_run.truncate(m);
+    }
+    if a.dry_run {
+        eprintln!(
+            "{} jobs selected: {} stored and reused, {} to run",
+            planned.len(),
+            reused,
+            to_run.len()
+        );
+        return Ok(());
+    }
+    let mut run_err = None;
+    let mut ran = 0;
+    if !a.report_only {
+        eprintln!(
+            "reproduce: {} jobs selected, {} reused from {}, {} to run",
+            planned.len(),
+            reused,
+            runs_dir(&a.out).display(),
+            to_run.len()
+        );
+        match run_jobs(&a.out, &to_run, a.coordinator.as_deref(), a.worker_threads) {
+            Ok(n) => ran = n,
+            Err(e) => run_err = Some(e),
+        }
+    }
+    let meta = crate::report::ReportMeta {
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        selection: sel.clone(),
+        planned: planned
+            .iter()
+            .map(|j| (j.case.clone(), j.seed, j.hash.clone()))
+            .collect(),
+        ran_now: ran,
+        session_wall_s: t0.elapsed().as_secs_f64(),
+    };
+    let report = crate::report::write_report(&a.out, &cat, &meta)?;
+    eprintln!("report written to {}", report.display());
+    if let Some(e) = run_err {
+        return Err(e);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A temporary directory removed on drop.
+    pub(crate) struct TempDir(pub PathBuf);
+
+    impl TempDir {
+        pub(crate) fn new(tag: &str) -> TempDir {
+            let p = std::env::temp_dir().join(format!(
+                "ascent-repro-test-{tag}-{}-{}",
+                std::process::id(),
+                unix_now()
+            ));
+            let _ = std::fs::remove_dir_all(&p);
+            std::fs::create_dir_all(&p).unwrap();
+            TempDir(p)
+        }
+    }
+
+    impl Drop for TempDir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+
+    pub(crate) const ACC_JOB: &str = r#"
+name = "t"
+seed = 1
+[problem.ascent]
+phase = "acceleration"
+parameter_set = "alpha-phi"
+nodes = 6
+[[archipelago.islands]]
+algorithm = "moead"
+population = 100
+[[stages]]
+start_generation = 0
+objectives = ["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf"]
+[[stages]]
+start_generation = 301
+objectives = ["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf+p_gamma"]
+[stop]
+generations = 500
+"#;
+
+    pub(crate) fn catalogue_in(dir: &Path, cases: &[(&str, &str, &str, &str)]) -> Catalogue {
+        // (id, file name, group, job text)
+        let mut text = String::from("[thesis]\ncpu_hours_per_run = 25.0\n");
+        for (id, file, group, job) in cases {
+            std::fs::write(dir.join(file), job).unwrap();
+            text.push_str(&format!(
+                "[[case]]\nid = \"{id}\"\nfile = \"{file}\"\nsets = [\"standard\", \"quick\"]\n\
+                 group = \"{group}\"\nsource = \"test\"\nquick_generations = 60\n"
+            ));
+        }
+        let p = dir.join("catalogue.toml");
+        std::fs::write(&p, &text).unwrap();
+        Catalogue::load(&p).unwrap()
+    }
+
+    fn stored_for(job: &PlannedJob, state: pb::JobState) -> StoredRun {
+        let r = pb::JobResult {
+            job_id: "job-1".into(),
+            state: state as i32,
+            generations: job.spec.stop.generations,
+            raw_names: vec!["f1".into(), "x_unused".into(), "f2".into()],
+            objectives: vec!["a".into(), "b".into()],
+            populations: vec![pb::IslandPopulation {
+                island: 0,
+                individuals: vec![pb::Individual {
+                    x: vec![0.5],
+                    f: vec![1.0, f64::NAN],
+                    raw: vec![0.25, 9.0, 0.5],
+                    feasible: true,
+                    island: 0,
+                }],
+                ..Default::default()
+            }],
+            ..Default::default()
+        };
+        StoredRun::from_result(job, &r)
+    }
+
+    /// Resume logic: nothing stored -> New; a succeeded result with the same spec hash ->
+    /// Reuse; the same case and seed with a changed spec (other generations) -> Changed (run
+    /// again); a stored failure -> Retry.
+    #[test]
+    fn spec_hash_resume_reuses_stored_and_reruns_changed() {
+        let t = TempDir::new("resume");
+        let cat = catalogue_in(&t.0, &[("CN3.6", "cn.toml", "control-nodes", ACC_JOB)]);
+        let out = t.0.join("out");
+        let case = cat.case("CN3.6").unwrap();
+        let job = plan_job(&cat, case, THESIS_SEEDS[0], false).unwrap();
+        assert_eq!(plan_for(&out, &job).unwrap(), Plan::New);
+        let stored = stored_for(&job, pb::JobState::Succeeded);
+        let path = write_stored(&out, &stored).unwrap();
+        assert!(path.ends_with("runs/CN3.6-3176319168/result.json"));
+        assert_eq!(plan_for(&out, &job).unwrap(), Plan::Reuse);
+        // The same job again gives the same hash: reused.
+        let again = plan_job(&cat, case, THESIS_SEEDS[0], false).unwrap();
+        assert_eq!(again.hash, job.hash);
+        assert_eq!(plan_for(&out, &again).unwrap(), Plan::Reuse);
+        // Quick: other generations, other hash, run again.
+        let quick = plan_job(&cat, case, THESIS_SEEDS[0], true).unwrap();
+        assert_ne!(quick.hash, job.hash);
+        assert_eq!(
+            plan_for(&out, &quick).unwrap(),
+            Plan::Changed {
+                stored_hash: job.hash.clone()
+            }
+        );
+        // Another seed: nothing stored.
+        let other = plan_job(&cat, case, THESIS_SEEDS[1], false).unwrap();
+        assert_eq!(plan_for(&out, &other).unwrap(), Plan::New);
+        // A failed run is retried.
+        write_stored(&out, &stored_for(&job, pb::JobState::Failed)).unwrap();
+        assert_eq!(
+            plan_for(&out, &job).unwrap(),
+            Plan::Retry {
+                state: "failed".into()
+            }
+        );
+        // The stored form keeps only the KEPT_RAW names present, NaN as null and back.
+        let back = read_stored(&path).unwrap().unwrap();
+        assert_eq!(back.raw_names, vec!["f1".to_string(), "f2".to_string()]);
+        assert_eq!(back.individuals[0].raw, vec![0.25, 0.5]);
+        assert!(back.individuals[0].f[1].is_nan());
+        assert_eq!(load_all_stored(&out).len(), 1);
+    }
+
+    /// The hash ignores key order of free-form tables and changes with any field.
+    #[test]
+    fn spec_hash_is_canonical() {
+        let a = spec::from_toml(ACC_JOB).unwrap();
+        let reordered = ACC_JOB.replace(
+            "phase = \"acceleration\"\nparameter_set = \"alpha-phi\"",
+            "parameter_set = \"alpha-phi\"\nphase = \"acceleration\"",
+        );
+        assert_ne!(reordered, ACC_JOB);
+        let b = spec::from_toml(&reordered).unwrap();
+        assert_eq!(spec_hash(&a).unwrap(), spec_hash(&b).unwrap());
+        let mut c = a.clone();
+        c.seed += 1;
+        assert_ne!(spec_hash(&a).unwrap(), spec_hash(&c).unwrap());
+        assert!(spec_hash(&a).unwrap().starts_with("fnv1a64:"));
+    }
+
+    /// CH6-like stages (0, 301 of 500) scaled to 60 generations start at 0 and 36.
+    #[test]
+    fn quick_scaling_keeps_stage_shape() {
+        let mut j = spec::from_toml(ACC_JOB).unwrap();
+        scale_generations(&mut j, 60);
+        assert_eq!(j.stop.generations, 60);
+        assert_eq!(j.stages[0].start_generation, 0);
+        assert_eq!(j.stages[1].start_generation, 36);
+        j.validate().unwrap();
+        let mut j = spec::from_toml(ACC_JOB).unwrap();
+        scale_generations(&mut j, 2);
+        assert_eq!(j.stages[1].start_generation, 1);
+    }
+
+    #[test]
+    fn seeds_and_selection() {
+        assert_eq!(parse_seeds("1 2,3").unwrap(), vec![1, 2, 3]);
+        assert!(parse_seeds("").is_err());
+        assert!(parse_seeds("x").is_err());
+        let t = TempDir::new("sel");
+        let cat = catalogue_in(
+            &t.0,
+            &[("A", "a.toml", "g", ACC_JOB), ("B", "b.toml", "g", ACC_JOB)],
+        );
+        let sel = Selection {
+            set: Some("quick".into()),
+            quick: true,
+            seeds: vec![1],
+            cases: vec!["B".into()],
+        };
+        let c = sel.cases(&cat).unwrap();
+        assert_eq!(c.len(), 1);
+        assert_eq!(c[0].id, "B");
+        let bad = Selection {
+            cases: vec!["Z".into()],
+            ..sel
+        };
+        assert!(bad.cases(&cat).is_err());
+        assert_eq!(run_key("CN3.6/x y", 7), "CN3.6_x_y-7");
+    }
+}
