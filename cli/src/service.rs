@@ -11,7 +11,8 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use tonic::transport::Channel;
+// Every coordinator client of this module sends the token (if any) through `AuthChannel`.
+use ascent_coordinator::auth::AuthChannel as Channel;
 
 /// The default job of `ascent demo`: the thesis's standard acceleration-phase problem.
 pub const DEFAULT_JOB: &str = include_str!("../../examples/jobs/acceleration-moead.toml");
@@ -25,6 +26,43 @@ pub struct Conn {
         default_value = "http://127.0.0.1:50051"
     )]
     coordinator: String,
+    /// File holding the client token, sent as `authorization: Bearer <token>`. Or the token
+    /// itself in ASCENT_TOKEN. There is deliberately no flag that takes a token value.
+    #[arg(long, value_name = "PATH", env = "ASCENT_TOKEN_FILE")]
+    token_file: Option<PathBuf>,
+    /// CA certificate (PEM) that verifies an https:// coordinator.
+    #[arg(long, value_name = "PATH", env = "ASCENT_TLS_CA")]
+    tls_ca: Option<PathBuf>,
+    /// Client certificate (PEM) for mutual TLS; needs --tls-key.
+    #[arg(
+        long,
+        value_name = "PATH",
+        env = "ASCENT_TLS_CERT",
+        requires = "tls_key"
+    )]
+    tls_cert: Option<PathBuf>,
+    /// Private key of --tls-cert (PEM).
+    #[arg(
+        long,
+        value_name = "PATH",
+        env = "ASCENT_TLS_KEY",
+        requires = "tls_cert"
+    )]
+    tls_key: Option<PathBuf>,
+}
+
+impl Conn {
+    /// Connects to the coordinator with this connection's token and TLS settings.
+    async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
+        let token =
+            ascent_coordinator::auth::load_token(self.token_file.as_deref(), "ASCENT_TOKEN")?;
+        let tls = ascent_coordinator::tls::client_tls(
+            self.tls_ca.as_deref(),
+            self.tls_cert.as_deref(),
+            self.tls_key.as_deref(),
+        )?;
+        connect_with(&self.coordinator, token, tls).await
+    }
 }
 
 #[derive(Debug, Args)]
@@ -140,15 +178,26 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
         .context("cannot start the async runtime")
 }
 
-async fn connect(url: &str) -> Result<CoordinatorClient<Channel>> {
+async fn connect_with(
+    url: &str,
+    token: Option<ascent_coordinator::auth::Token>,
+    tls: Option<tonic::transport::ClientTlsConfig>,
+) -> Result<CoordinatorClient<Channel>> {
     let url = ascent_coordinator::dispatch::normalise_address(url);
-    let ch = tonic::transport::Endpoint::from_shared(url.clone())
+    let mut ep = tonic::transport::Endpoint::from_shared(url.clone())
         .with_context(|| format!("bad coordinator URL `{url}`"))?
-        .connect_timeout(Duration::from_secs(5))
+        .connect_timeout(Duration::from_secs(5));
+    if let Some(tls) = tls {
+        if !url.starts_with("https://") {
+            bail!("--tls-ca is set but the coordinator URL `{url}` is not https://");
+        }
+        ep = ep.tls_config(tls).context("TLS settings")?;
+    }
+    let ch = ep
         .connect()
         .await
         .with_context(|| format!("cannot reach the coordinator at {url} (is ascent-coordinator running? set --coordinator or ASCENT_COORDINATOR)"))?;
-    Ok(CoordinatorClient::new(ch)
+    Ok(CoordinatorClient::new(Channel::new(ch, token.as_ref()))
         .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
         .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES))
 }
@@ -307,7 +356,7 @@ async fn submit_and_follow(
 pub fn run_submit(a: SubmitArgs) -> Result<()> {
     let job = load_job(&a.job, a.generations, a.population, a.seed)?;
     runtime()?.block_on(async {
-        let mut c = connect(&a.conn.coordinator).await?;
+        let mut c = a.conn.connect().await?;
         let outputs = Outputs {
             out: a.out.as_deref(),
             plots: a.plots.as_deref(),
@@ -330,7 +379,7 @@ pub fn run_submit(a: SubmitArgs) -> Result<()> {
 
 pub fn run_watch(a: WatchArgs) -> Result<()> {
     runtime()?.block_on(async {
-        let mut c = connect(&a.conn.coordinator).await?;
+        let mut c = a.conn.connect().await?;
         let (st, _) = watch(&mut c, &a.id, Some(Mode::choose(a.json))).await?;
         if st != pb::JobState::Succeeded {
             bail!("job {} ended {}", a.id, state_name(st as i32));
@@ -341,7 +390,7 @@ pub fn run_watch(a: WatchArgs) -> Result<()> {
 
 pub fn run_result(a: ResultArgs) -> Result<()> {
     runtime()?.block_on(async {
-        let mut c = connect(&a.conn.coordinator).await?;
+        let mut c = a.conn.connect().await?;
         let r = c
             .get_result(pb::JobId {
                 job_id: a.id.clone(),
@@ -420,7 +469,7 @@ async fn write_outputs(
 
 pub fn run_list(a: ListArgs) -> Result<()> {
     runtime()?.block_on(async {
-        let mut c = connect(&a.conn.coordinator).await?;
+        let mut c = a.conn.connect().await?;
         let jobs = c
             .list_jobs(pb::ListJobsRequest {})
             .await
@@ -449,7 +498,7 @@ pub fn run_list(a: ListArgs) -> Result<()> {
 
 pub fn run_cancel(a: IdArgs) -> Result<()> {
     runtime()?.block_on(async {
-        let mut c = connect(&a.conn.coordinator).await?;
+        let mut c = a.conn.connect().await?;
         let r = c
             .cancel_job(pb::JobId {
                 job_id: a.id.clone(),
@@ -468,7 +517,7 @@ pub fn run_cancel(a: IdArgs) -> Result<()> {
 
 pub fn run_workers(a: ListArgs) -> Result<()> {
     runtime()?.block_on(async {
-        let mut c = connect(&a.conn.coordinator).await?;
+        let mut c = a.conn.connect().await?;
         let ws = c
             .list_workers(pb::ListWorkersRequest {})
             .await
@@ -604,6 +653,12 @@ fn spawn_with_address(
             "RUST_LOG",
             std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
         )
+        // The demo runs on loopback without tokens: tokens meant for another cluster in this
+        // shell's environment must not switch authentication on in the demo's processes.
+        .env_remove("ASCENT_CLIENT_TOKEN")
+        .env_remove("ASCENT_CLIENT_TOKEN_FILE")
+        .env_remove("ASCENT_WORKER_TOKEN")
+        .env_remove("ASCENT_WORKER_TOKEN_FILE")
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -669,7 +724,7 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
     }
     let out = a.out.clone();
     let r = runtime()?.block_on(async {
-        let mut c = connect(&curl).await?;
+        let mut c = connect_with(&curl, None, None).await?;
         let outputs = Outputs {
             out: Some(&out),
             ..Outputs::default()

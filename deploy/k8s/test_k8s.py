@@ -101,11 +101,14 @@ def containers(docs: list[dict]):
                 yield d, c
 
 
-def help_flags(binary: str) -> set[str]:
+def help_text(binary: str) -> str:
     exe = bin_dir() / binary
     assert exe.is_file(), f"{exe} missing: build the binaries or set ASCENT_BIN_DIR"
-    out = subprocess.run([str(exe), "--help"], capture_output=True, text=True, timeout=30).stdout
-    return set(re.findall(r"--[a-z][a-z0-9-]*", out))
+    return subprocess.run([str(exe), "--help"], capture_output=True, text=True, timeout=30).stdout
+
+
+def help_flags(binary: str) -> set[str]:
+    return set(re.findall(r"--[a-z][a-z0-9-]*", help_text(binary)))
 
 
 @pytest.mark.parametrize("kdir", KUSTOMIZATIONS)
@@ -162,9 +165,36 @@ def test_objects_are_consistent(kdir):
         assert c["securityContext"]["allowPrivilegeEscalation"] is False
         assert c["securityContext"]["readOnlyRootFilesystem"] is True
         assert "limits" in c["resources"] and "memory" in c["resources"]["limits"]
-    # The token Secret exists and nothing pretends to use it yet.
-    assert ("Secret", "ascent-tokens") in objs
-    assert "ascent-tokens" not in yaml.safe_dump(coord) + yaml.safe_dump(worker)
+    # Tokens: the Secret holds both; the coordinator mounts both, a worker only its own, and
+    # each is read through the *_FILE variable the binary documents (never a value in env or
+    # args).
+    secret = objs[("Secret", "ascent-tokens")]
+    assert set(secret["stringData"]) == {"client-token", "worker-token"}
+    want = {
+        "coordinator": {
+            "ASCENT_CLIENT_TOKEN_FILE": "client-token",
+            "ASCENT_WORKER_TOKEN_FILE": "worker-token",
+        },
+        "worker": {"ASCENT_WORKER_TOKEN_FILE": "worker-token"},
+    }
+    for wl, c in containers(docs):
+        pod = wl["spec"]["template"]["spec"]
+        (vol,) = [v for v in pod["volumes"] if "secret" in v]
+        assert vol["secret"]["secretName"] == "ascent-tokens"
+        keys = {i["key"]: i["path"] for i in vol["secret"]["items"]}
+        assert set(keys) == set(want[c["name"]].values()), (c["name"], keys)
+        (mount,) = [m for m in c["volumeMounts"] if m["name"] == vol["name"]]
+        assert mount["readOnly"] is True
+        env = {e["name"]: e for e in c["env"]}
+        helptext = help_text(Path(c["command"][0]).name)
+        for var, key in want[c["name"]].items():
+            assert env[var]["value"] == f"{mount['mountPath']}/{keys[key]}", var
+            assert f"[env: {var}=" in helptext, f"{c['name']} does not read {var}"
+        # The files are readable by the pod's group only (fsGroup), not by others.
+        assert vol["secret"]["defaultMode"] & 0o007 == 0
+        assert pod["securityContext"]["fsGroup"] == pod["securityContext"]["runAsGroup"]
+        assert not any(n.endswith("_TOKEN") for n in env), env
+        assert not any("token" in a and "token-file" not in a for a in c["args"]), c["args"]
 
 
 @pytest.mark.parametrize("kdir", KUSTOMIZATIONS)

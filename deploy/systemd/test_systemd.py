@@ -70,23 +70,40 @@ def test_security_exposure_is_low(unit_dir, unit):
     assert float(m.group(1)) <= 2.0, r.stdout
 
 
-def test_token_credential_matches_the_binaries():
-    """LoadCredential is active only if the binaries have a token option: today they have
-    none (`--help` says nothing of tokens), so it must stay commented out with its note; when
-    token support lands this test fails until the units hand the token over."""
-    for src in UNITS:
+TOKENS = {
+    "ascent-coordinator.service": {
+        "client-token": "ASCENT_CLIENT_TOKEN_FILE",
+        "worker-token": "ASCENT_WORKER_TOKEN_FILE",
+    },
+    "ascent-worker@.service": {"worker-token": "ASCENT_WORKER_TOKEN_FILE"},
+}
+
+
+def test_tokens_are_handed_over_as_credentials():
+    """Every token the binary takes (`--help` shows `--*-token-file [env: ASCENT_*_TOKEN_FILE=]`)
+    is a LoadCredential= of the unit, passed as the matching *_FILE variable pointing into the
+    credentials directory (%d = $CREDENTIALS_DIRECTORY); no token value is in the unit, nor a
+    flag that would take one."""
+    for src, creds in TOKENS.items():
         exe = bin_dir() / src.split("@")[0].removesuffix(".service")
         helptext = subprocess.run(
             [str(exe), "--help"], capture_output=True, text=True, timeout=30
         ).stdout
-        assert "--listen" in helptext, helptext
         text = (HERE / src).read_text()
-        active = re.search(r"^LoadCredential=", text, re.M) is not None
-        if "token" in helptext.lower():
-            assert active, f"{src}: the binary takes a token now; enable LoadCredential"
-        else:
-            assert not active and "#LoadCredential=" in text
-            assert "requires token support (issue: reliability and security)" in text
+        loaded = dict(re.findall(r"^LoadCredential=([a-z-]+):(\S+)$", text, re.M))
+        assert set(loaded) == set(creds), (src, loaded)
+        envs = dict(re.findall(r"^Environment=(ASCENT_[A-Z_]+)=(.*)$", text, re.M))
+        for cred, var in creds.items():
+            assert loaded[cred].startswith("/etc/ascent/"), loaded[cred]
+            assert envs.get(var) == f"%d/{cred}", (src, var, envs.get(var))
+            assert f"[env: {var}=" in helptext, f"{exe.name} does not read {var}"
+            flag = "--" + var.removeprefix("ASCENT_").removesuffix("_FILE").lower().replace("_", "-")
+            assert f"{flag}-file <PATH>" in helptext, f"{exe.name}: no {flag}-file"
+        # Token values never appear in the unit: no ASCENT_*_TOKEN= value, no token flag.
+        assert not any(v.endswith("_TOKEN") for v in envs), envs
+        assert not re.search(r"--[a-z-]*token(?!-file)", text), src
+        # The coordinator's worker-token and each worker's are the same file.
+    assert loaded["worker-token"] == "/etc/ascent/worker-token"
 
 
 def test_flags_and_environment_exist_in_the_binaries():

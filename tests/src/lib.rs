@@ -2,6 +2,11 @@
 //! coordinator and workers on free loopback ports (`127.0.0.1:0`, the bound address is read
 //! from the process's `listening on ADDR` line), a gRPC client, and running a job to its end.
 //! Processes are killed when their handle drops.
+//!
+//! Clusters with tokens or TLS: [`Proc::spawn_with`] (environment variables, several stdout
+//! lines such as `health on ADDR`), [`ClientAuth`] and [`connect_auth`] (token from
+//! `ASCENT_TOKEN` / `ASCENT_TOKEN_FILE` with [`ClientAuth::from_env`], TLS CA and client
+//! certificate). [`connect`] stays a plain, token-less client.
 
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
@@ -12,6 +17,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use tonic::transport::Channel;
+
+pub use ascent_coordinator::auth::AuthChannel;
 
 /// `target/<profile>`: the directory of the test executable's `deps/` parent.
 pub fn bin_dir() -> PathBuf {
@@ -105,6 +112,47 @@ impl Proc {
             .unwrap_or_else(|| panic!("{name} printed `{line}`"))
             .to_string();
         Proc { child, addr }
+    }
+
+    /// Starts `bin args.. --print-address` with extra environment variables `envs`, and reads
+    /// `lines` lines of stdout (the first is `listening on ADDR`; e.g. `health on ADDR` follows
+    /// with `--health-listen`). Variables of the tokens in this process's environment are not
+    /// passed on unless given in `envs`.
+    pub fn spawn_with(
+        name: &str,
+        args: &[String],
+        envs: &[(&str, &str)],
+        lines: usize,
+    ) -> (Proc, Vec<String>) {
+        let mut cmd = Command::new(bin(name));
+        cmd.args(args).arg("--print-address").env(
+            "RUST_LOG",
+            std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
+        );
+        for v in TOKEN_VARIABLES {
+            cmd.env_remove(v);
+        }
+        for (k, v) in envs {
+            cmd.env(k, v);
+        }
+        let mut child = cmd
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .unwrap_or_else(|e| panic!("start {name}: {e}"));
+        let out = child.stdout.take().expect("stdout");
+        let mut reader = std::io::BufReader::new(out);
+        let mut got = Vec::new();
+        for _ in 0..lines.max(1) {
+            let mut line = String::new();
+            reader.read_line(&mut line).expect("read stdout");
+            got.push(line.trim().to_string());
+        }
+        let addr = got[0]
+            .strip_prefix("listening on ")
+            .unwrap_or_else(|| panic!("{name} printed `{}`", got[0]))
+            .to_string();
+        (Proc { child, addr }, got)
     }
 
     pub fn url(&self) -> String {
@@ -253,6 +301,109 @@ impl Cluster {
     }
 }
 
+/// Environment variables that configure tokens in the binaries.
+pub const TOKEN_VARIABLES: [&str; 6] = [
+    "ASCENT_CLIENT_TOKEN",
+    "ASCENT_CLIENT_TOKEN_FILE",
+    "ASCENT_WORKER_TOKEN",
+    "ASCENT_WORKER_TOKEN_FILE",
+    "ASCENT_TOKEN",
+    "ASCENT_TOKEN_FILE",
+];
+
+/// How a test client authenticates: a bearer token, and TLS (CA of the server, optional client
+/// certificate and key, all PEM).
+#[derive(Clone, Default)]
+pub struct ClientAuth {
+    pub token: Option<String>,
+    pub tls_ca_pem: Option<String>,
+    pub client_cert_pem: Option<(String, String)>,
+}
+
+impl ClientAuth {
+    /// A token only.
+    pub fn token(t: &str) -> Self {
+        Self {
+            token: Some(t.into()),
+            ..Self::default()
+        }
+    }
+
+    /// The token of `ASCENT_TOKEN_FILE` or `ASCENT_TOKEN` (as the `ascent` CLI reads it).
+    pub fn from_env() -> Self {
+        let file = std::env::var_os("ASCENT_TOKEN_FILE").map(PathBuf::from);
+        let token = ascent_coordinator::auth::load_token(file.as_deref(), "ASCENT_TOKEN")
+            .expect("token from ASCENT_TOKEN_FILE / ASCENT_TOKEN")
+            .map(|t| t.expose().to_string());
+        Self {
+            token,
+            ..Self::default()
+        }
+    }
+}
+
+/// One attempt to connect with `auth` (no retry).
+pub async fn try_connect_auth(
+    url: &str,
+    auth: &ClientAuth,
+) -> Result<CoordinatorClient<AuthChannel>, String> {
+    let mut ep = tonic::transport::Endpoint::from_shared(url.to_string())
+        .map_err(|e| e.to_string())?
+        .connect_timeout(Duration::from_secs(5))
+        .timeout(Duration::from_secs(60));
+    if let Some(ca) = &auth.tls_ca_pem {
+        let mut tls = tonic::transport::ClientTlsConfig::new()
+            .ca_certificate(tonic::transport::Certificate::from_pem(ca));
+        if let Some((cert, key)) = &auth.client_cert_pem {
+            tls = tls.identity(tonic::transport::Identity::from_pem(cert, key));
+        }
+        ep = ep.tls_config(tls).map_err(|e| e.to_string())?;
+    }
+    let ch = ep.connect().await.map_err(|e| format!("{e:?}"))?;
+    let token = auth
+        .token
+        .as_deref()
+        .map(|t| ascent_coordinator::auth::Token::new(t, "test token").expect("test token"));
+    Ok(CoordinatorClient::new(AuthChannel::new(ch, token.as_ref()))
+        .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
+        .max_encoding_message_size(usize::MAX))
+}
+
+/// Connects with `auth`, retrying for up to 20 s while the server starts.
+pub async fn connect_auth(url: &str, auth: &ClientAuth) -> CoordinatorClient<AuthChannel> {
+    let t0 = Instant::now();
+    loop {
+        match try_connect_auth(url, auth).await {
+            Ok(c) => return c,
+            Err(e) => {
+                assert!(t0.elapsed() < Duration::from_secs(20), "connect {url}: {e}");
+                tokio::time::sleep(Duration::from_millis(50)).await;
+            }
+        }
+    }
+}
+
+/// Waits (up to 30 s) until `n` workers are healthy, asking with `client`.
+pub async fn wait_for_workers_with(client: &mut CoordinatorClient<AuthChannel>, n: usize) {
+    let t0 = Instant::now();
+    loop {
+        let ws = client
+            .list_workers(pb::ListWorkersRequest {})
+            .await
+            .expect("list workers")
+            .into_inner()
+            .workers;
+        if ws.iter().filter(|w| w.healthy).count() >= n {
+            return;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "workers did not register: {ws:?}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
 pub async fn connect(url: &str) -> CoordinatorClient<Channel> {
     let t0 = Instant::now();
     loop {
@@ -272,11 +423,17 @@ pub async fn connect(url: &str) -> CoordinatorClient<Channel> {
 
 /// Submits a job, follows WatchJob to the end (calling `on_event` for each event) and fetches
 /// the result.
-pub async fn run_job(
-    client: &mut CoordinatorClient<Channel>,
+pub async fn run_job<T>(
+    client: &mut CoordinatorClient<T>,
     spec: &ascent_coordinator::spec::JobSpec,
     mut on_event: impl FnMut(&pb::ProgressEvent),
-) -> (pb::JobResult, Vec<pb::ProgressEvent>) {
+) -> (pb::JobResult, Vec<pb::ProgressEvent>)
+where
+    T: tonic::client::GrpcService<tonic::body::Body>,
+    T::Error: Into<tonic::codegen::StdError>,
+    T::ResponseBody: tonic::codegen::Body<Data = tonic::codegen::Bytes> + Send + 'static,
+    <T::ResponseBody as tonic::codegen::Body>::Error: Into<tonic::codegen::StdError> + Send,
+{
     let id = client
         .submit_job(pb::SubmitJobRequest {
             spec: Some(pb::JobSpec::from(spec)),

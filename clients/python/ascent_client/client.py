@@ -29,14 +29,61 @@ def is_terminal(state: int) -> bool:
     return state in _TERMINAL
 
 
-def _target(url: str) -> str:
-    """``http://host:port`` (as the Rust CLI takes it) or ``host:port`` -> ``host:port``."""
-    for prefix in ("http://", "grpc://"):
+def _target(url: str) -> tuple[str, bool]:
+    """``http://host:port`` (as the Rust CLI takes it), ``https://host:port`` or ``host:port``
+    -> (``host:port``, TLS?)."""
+    tls = url.startswith("https://")
+    for prefix in ("http://", "https://", "grpc://"):
         if url.startswith(prefix):
             url = url[len(prefix) :]
-    if url.startswith("https://"):
-        raise ValueError("TLS is not supported by the Ascent servers yet; use http://")
-    return url.rstrip("/")
+    return url.rstrip("/"), tls
+
+
+def _read_token(token: str | None, token_file: str | os.PathLike | None) -> str | None:
+    """The client token: ``token``, else the file ``token_file``, else ``ASCENT_TOKEN_FILE``,
+    else ``ASCENT_TOKEN`` (as the ``ascent`` CLI reads it); surrounding whitespace removed."""
+    if token is None and token_file is None:
+        token_file = os.environ.get("ASCENT_TOKEN_FILE") or None
+        if token_file is None:
+            token = os.environ.get("ASCENT_TOKEN") or None
+    if token is None and token_file is not None:
+        with open(token_file, encoding="utf-8") as f:
+            token = f.read()
+    if token is None:
+        return None
+    token = token.strip()
+    if not token or any(c.isspace() or not c.isprintable() for c in token):
+        raise ValueError("the token must be non-empty visible ASCII without spaces")
+    return token
+
+
+class _TokenInterceptor(
+    grpc.UnaryUnaryClientInterceptor, grpc.UnaryStreamClientInterceptor
+):
+    """Adds ``authorization: Bearer <token>`` to every call."""
+
+    def __init__(self, token: str):
+        self._md = ("authorization", f"Bearer {token}")
+
+    def _details(self, d):
+        md = list(d.metadata or []) + [self._md]
+        return d._replace(metadata=md) if hasattr(d, "_replace") else _Details(d, md)
+
+    def intercept_unary_unary(self, continuation, client_call_details, request):
+        return continuation(self._details(client_call_details), request)
+
+    def intercept_unary_stream(self, continuation, client_call_details, request):
+        return continuation(self._details(client_call_details), request)
+
+
+class _Details(grpc.ClientCallDetails):
+    def __init__(self, d, metadata):
+        self.method = d.method
+        self.timeout = d.timeout
+        self.metadata = metadata
+        self.credentials = d.credentials
+        self.wait_for_ready = getattr(d, "wait_for_ready", None)
+        self.compression = getattr(d, "compression", None)
 
 
 class JobFailed(RuntimeError):
@@ -58,16 +105,51 @@ class AscentClient:
     >>> result = c.result(job_id)
     """
 
-    def __init__(self, coordinator: str | None = None, *, timeout_s: float = 10.0):
+    def __init__(
+        self,
+        coordinator: str | None = None,
+        *,
+        timeout_s: float = 10.0,
+        token: str | None = None,
+        token_file: str | os.PathLike | None = None,
+        tls_ca: str | os.PathLike | None = None,
+        tls_cert: str | os.PathLike | None = None,
+        tls_key: str | os.PathLike | None = None,
+    ):
+        """``token`` / ``token_file``: the client token, sent as ``authorization: Bearer``
+        metadata (default: ``ASCENT_TOKEN_FILE`` or ``ASCENT_TOKEN``, none if unset).
+        ``https://`` URLs use TLS, verified with the PEM CA ``tls_ca`` (default: the system
+        roots); ``tls_cert`` + ``tls_key`` are a client certificate for mutual TLS."""
         self.url = coordinator or os.environ.get("ASCENT_COORDINATOR", DEFAULT_COORDINATOR)
         self.timeout_s = timeout_s
-        self.channel = grpc.insecure_channel(
-            _target(self.url),
-            options=[
-                ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
-                ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
-            ],
-        )
+        target, tls = _target(self.url)
+        options = [
+            ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
+            ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
+        ]
+        if tls or tls_ca is not None or tls_cert is not None:
+            if not tls:
+                raise ValueError(f"TLS options given but {self.url} is not an https:// URL")
+            if (tls_cert is None) != (tls_key is None):
+                raise ValueError("tls_cert and tls_key go together")
+
+            def read(p):
+                if p is None:
+                    return None
+                with open(p, "rb") as f:
+                    return f.read()
+
+            creds = grpc.ssl_channel_credentials(
+                root_certificates=read(tls_ca),
+                private_key=read(tls_key),
+                certificate_chain=read(tls_cert),
+            )
+            self.channel = grpc.secure_channel(target, creds, options=options)
+        else:
+            self.channel = grpc.insecure_channel(target, options=options)
+        tok = _read_token(token, token_file)
+        if tok is not None:
+            self.channel = grpc.intercept_channel(self.channel, _TokenInterceptor(tok))
         self.stub = pb_grpc.CoordinatorStub(self.channel)
 
     # -- lifecycle --------------------------------------------------------------------------

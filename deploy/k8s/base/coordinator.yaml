@@ -76,8 +76,11 @@ spec:
           env:
             - name: RUST_LOG
               value: info
-          # Tokens: requires token support (issue: reliability and security). The binaries
-          # have no token option yet; the Secret ascent-tokens (secret.yaml) is not mounted.
+            # Tokens: files of the Secret ascent-tokens (secret.yaml), mounted below.
+            - name: ASCENT_CLIENT_TOKEN_FILE
+              value: /etc/ascent/tokens/client-token
+            - name: ASCENT_WORKER_TOKEN_FILE
+              value: /etc/ascent/tokens/worker-token
           ports:
             - name: grpc
               containerPort: 50051
@@ -107,6 +110,19 @@ spec:
           volumeMounts:
             - name: runs
               mountPath: /var/lib/ascent
+            - name: tokens
+              mountPath: /etc/ascent/tokens
+              readOnly: true
+      volumes:
+        - name: tokens
+          secret:
+            secretName: ascent-tokens
+            defaultMode: 0440
+            items:
+              - key: client-token
+                path: client-token
+              - key: worker-token
+                path: worker-token
   volumeClaimTemplates:
     - metadata:
         name: runs

@@ -33,6 +33,7 @@ spec:
         runAsNonRoot: true
         runAsUser: 65532
         runAsGroup: 65532
+        fsGroup: 65532
         seccompProfile:
           type: RuntimeDefault
       containers:
@@ -58,7 +59,9 @@ spec:
                   divisor: "1"
             - name: RUST_LOG
               value: info
-          # Tokens: requires token support (issue: reliability and security); see secret.yaml.
+            # The worker token only (file of the Secret ascent-tokens, mounted below).
+            - name: ASCENT_WORKER_TOKEN_FILE
+              value: /etc/ascent/tokens/worker-token
           ports:
             - name: grpc
               containerPort: 50061
@@ -86,3 +89,15 @@ spec:
             readOnlyRootFilesystem: true
             capabilities:
               drop: ["ALL"]
+          volumeMounts:
+            - name: tokens
+              mountPath: /etc/ascent/tokens
+              readOnly: true
+      volumes:
+        - name: tokens
+          secret:
+            secretName: ascent-tokens
+            defaultMode: 0440
+            items:
+              - key: worker-token
+                path: worker-token
