@@ -427,6 +427,8 @@ struct Held {
     /// segment of phi.
     lift_drag: HeldLiftDrag,
     phi_seg: Option<PhiSegment>,
+    /// Engine-table Mach cell of the last thrust evaluation (where the next lookup starts).
+    engine_hint: usize,
 }
 
 /// Everything the derivative evaluation computes at one state.
@@ -661,15 +663,18 @@ impl Simulator {
                 sph.lon_rad = full.lon_rad;
                 sph.lat_rad = full.lat_rad;
             }
-            let atm = self.atmosphere.sample(kin_y.alt_m);
+            // Density, speed of sound and scale height (no pressure or temperature: the same
+            // bits as `Us76::sample` for these fields, one `exp` fewer).
+            let (rho_y, sound_y, scale_height_y) =
+                self.atmosphere.density_sound_and_scale_height(kin_y.alt_m);
             let needs_forces = guidance.needs_forces() || flags.on_ground || last_sample.is_none();
             let (forces, n_a_g, thrust_max_n, gravity_m_s2, q_pa, mach, qdot_w_m2, radius_m) =
                 if needs_forces {
                     let pre = self.eval_at(
                         &y,
                         kin_y,
-                        (atm.density_kg_m3, atm.speed_of_sound_m_s),
-                        &held,
+                        (rho_y, sound_y),
+                        &mut held,
                         flags.on_ground,
                         None,
                     );
@@ -693,7 +698,7 @@ impl Simulator {
                     let prev = last_sample.unwrap_or_default();
                     let r = R_E_M + sph.alt_m;
                     let v = sph.vel_m_s;
-                    let q = 0.5 * atm.density_kg_m3 * v * v;
+                    let q = 0.5 * rho_y * v * v;
                     (
                         dynamics::BodyForces {
                             lift_n: prev.lift_n,
@@ -706,9 +711,9 @@ impl Simulator {
                         prev.thrust_n,
                         crate::env::constants::MU_M3_S2 / (r * r),
                         q,
-                        v / atm.speed_of_sound_m_s,
+                        v / sound_y,
                         if self.config.aerodynamics {
-                            heat_rate_w_m2(atm.density_kg_m3, v)
+                            heat_rate_w_m2(rho_y, v)
                         } else {
                             0.0
                         },
@@ -726,8 +731,8 @@ impl Simulator {
                 q_pa,
                 qdot_w_m2,
                 n_a_g,
-                density_kg_m3: atm.density_kg_m3,
-                density_scale_height_m: atm.density_scale_height_m,
+                density_kg_m3: rho_y,
+                density_scale_height_m: scale_height_y,
                 gravity_m_s2,
                 thrust_n: forces.thrust_n,
                 thrust_max_n,
@@ -751,9 +756,10 @@ impl Simulator {
             let (held_new, engine_y) = self.trim_at(
                 &y,
                 &kin_y,
-                (atm.density_kg_m3, atm.speed_of_sound_m_s),
+                (rho_y, sound_y),
                 &cmd,
                 held.elevon_deg,
+                held.engine_hint,
             );
             held = held_new;
             if !(held.elevon_deg.is_finite()
@@ -767,8 +773,8 @@ impl Simulator {
             let k1 = self.eval_at(
                 &y,
                 kin_y,
-                (atm.density_kg_m3, atm.speed_of_sound_m_s),
-                &held,
+                (rho_y, sound_y),
+                &mut held,
                 flags.on_ground,
                 Some(engine_y),
             );
@@ -798,9 +804,9 @@ impl Simulator {
                 let h = h_sub.min(remaining);
                 let k1 = match k1_opt.take() {
                     Some(k) => k,
-                    None => self.eval(&y, &held, flags.on_ground),
+                    None => self.eval(&y, &mut held, flags.on_ground),
                 };
-                let y_new = self.rk4(&y, &k1, &held, flags.on_ground, h);
+                let y_new = self.rk4(&y, &k1, &mut held, flags.on_ground, h);
                 traj.n_rk4_steps += 1;
                 if !y_new.is_finite() {
                     let reason = format!(
@@ -812,11 +818,16 @@ impl Simulator {
                 // Events at the end of the step.
                 let kin = Kinematics::of(&y_new);
                 let mut first: Option<(f64, Event)> = None;
-                for ev in EVENTS {
+                // Straight-line test first (no event in almost every step); the loop below
+                // locates the events that happened.
+                let any_hit = EVENTS.iter().any(|&ev| {
+                    event_value_kin(ev, &kin, y_new.mass_kg, stop, &flags).is_some_and(|g| g >= 0.0)
+                });
+                for ev in EVENTS.into_iter().filter(|_| any_hit) {
                     if event_value_kin(ev, &kin, y_new.mass_kg, stop, &flags)
                         .is_some_and(|g| g >= 0.0)
                     {
-                        let theta = self.locate(ev, &y, &k1, &held, flags, stop, h);
+                        let theta = self.locate(ev, &y, &k1, &mut held, flags, stop, h);
                         if first.is_none_or(|(t0, _)| theta < t0) {
                             first = Some((theta, ev));
                         }
@@ -826,7 +837,7 @@ impl Simulator {
                     let y_end = if theta >= 1.0 {
                         y_new
                     } else {
-                        self.rk4(&y, &k1, &held, flags.on_ground, theta * h)
+                        self.rk4(&y, &k1, &mut held, flags.on_ground, theta * h)
                     };
                     let y_end = if y_end.is_finite() { y_end } else { y_new };
                     return self.finish(traj, y_end, held, flags, stop, ev.reason(), true);
@@ -895,13 +906,13 @@ impl Simulator {
         &self,
         mut traj: Trajectory,
         y: State,
-        held: Held,
+        mut held: Held,
         flags: Flags,
         stop: &StopConditions,
         reason: StopReason,
         record: bool,
     ) -> Trajectory {
-        let e = self.eval(&y, &held, flags.on_ground);
+        let e = self.eval(&y, &mut held, flags.on_ground);
         let sph = dynamics::to_spherical(&y);
         let s = self.sample(&y, &sph, &held, &e, stop, flags.on_ground);
         traj.final_state = y;
@@ -962,7 +973,7 @@ impl Simulator {
     fn trim(&self, y: &State, cmd: &GuidanceCommand) -> Held {
         let kin = Kinematics::of(y);
         let atm = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
-        self.trim_at(y, &kin, atm, cmd, f64::NAN).0
+        self.trim_at(y, &kin, atm, cmd, f64::NAN, 0).0
     }
 
     /// [`trim`](Self::trim) with the kinematics and atmosphere of `y` already evaluated.
@@ -973,6 +984,7 @@ impl Simulator {
         (rho, sound_m_s): (f64, f64),
         cmd: &GuidanceCommand,
         elevon_guess_deg: f64,
+        mut engine_hint: usize,
     ) -> (Held, (f64, f64)) {
         let v = kin.vel_m_s;
         let mach = v / sound_m_s;
@@ -992,10 +1004,13 @@ impl Simulator {
         // stage (same function, same inputs as `eval_at`).
         let phi_seg = self.vehicle.engine.phi_segment(phi);
         let (thrust, mdot) = if self.config.propulsion && factor > 0.0 && phi > 0.0 {
-            let (t, f) = self
-                .vehicle
-                .engine
-                .thrust_and_fuel_flow(mach, v, q, phi_seg);
+            let (t, f) = self.vehicle.engine.thrust_and_fuel_flow_from(
+                mach,
+                v,
+                q,
+                phi_seg,
+                &mut engine_hint,
+            );
             (t * factor, f * factor)
         } else {
             (0.0, 0.0)
@@ -1034,13 +1049,14 @@ impl Simulator {
                 cos_ae,
                 sin_a,
                 cos_a,
-                cos_e: eps.cos(),
-                lift_drag: self.vehicle.aero.hold_lift_drag(
-                    mach,
-                    cmd.alpha_rad.to_degrees(),
-                    tr.elevon_deg,
-                ),
+                // cos(+-0) = 1 exactly: no call without TVC (same bits).
+                cos_e: if eps == 0.0 { 1.0 } else { eps.cos() },
+                lift_drag: self
+                    .vehicle
+                    .aero
+                    .hold_lift_drag_lazy(cmd.alpha_rad.to_degrees(), tr.elevon_deg),
                 phi_seg,
+                engine_hint,
             },
             (thrust, mdot),
         )
@@ -1048,7 +1064,7 @@ impl Simulator {
 
     /// Derivative and flight quantities at `y` under held controls.
     #[inline]
-    fn eval(&self, y: &State, held: &Held, on_ground: bool) -> Eval {
+    fn eval(&self, y: &State, held: &mut Held, on_ground: bool) -> Eval {
         let kin = Kinematics::of(y);
         let atm = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
         self.eval_at(y, kin, atm, held, on_ground, None)
@@ -1061,7 +1077,7 @@ impl Simulator {
         y: &State,
         kin: Kinematics,
         (rho, sound_m_s): (f64, f64),
-        held: &Held,
+        held: &mut Held,
         on_ground: bool,
         engine: Option<(f64, f64)>,
     ) -> Eval {
@@ -1069,7 +1085,10 @@ impl Simulator {
         let mach = v / sound_m_s;
         let q = 0.5 * rho * v * v;
         let (lift, drag) = if self.config.aerodynamics {
-            let (cl, cd) = self.vehicle.aero.held_lift_drag(&held.lift_drag, mach);
+            let (cl, cd) = self
+                .vehicle
+                .aero
+                .held_lift_drag_mut(&mut held.lift_drag, mach);
             let qs = q * S_REF_M2;
             (qs * cl, qs * cd)
         } else {
@@ -1078,10 +1097,13 @@ impl Simulator {
         let (thrust, mdot) = if let Some(e) = engine {
             e
         } else if self.config.propulsion && held.throttle_factor > 0.0 && held.phi > 0.0 {
-            let (t, f) = self
-                .vehicle
-                .engine
-                .thrust_and_fuel_flow(mach, v, q, held.phi_seg);
+            let (t, f) = self.vehicle.engine.thrust_and_fuel_flow_from(
+                mach,
+                v,
+                q,
+                held.phi_seg,
+                &mut held.engine_hint,
+            );
             (t * held.throttle_factor, f * held.throttle_factor)
         } else {
             (0.0, 0.0)
@@ -1126,7 +1148,7 @@ impl Simulator {
     }
 
     #[inline]
-    fn rk4(&self, y: &State, k1: &Eval, held: &Held, on_ground: bool, h: f64) -> State {
+    fn rk4(&self, y: &State, k1: &Eval, held: &mut Held, on_ground: bool, h: f64) -> State {
         let k2 = self.eval(&y.advanced(&k1.d, 0.5 * h), held, on_ground).d;
         let k3 = self.eval(&y.advanced(&k2, 0.5 * h), held, on_ground).d;
         let k4 = self.eval(&y.advanced(&k3, h), held, on_ground).d;
@@ -1190,12 +1212,12 @@ impl Simulator {
         ev: Event,
         y: &State,
         k1: &Eval,
-        held: &Held,
+        held: &mut Held,
         flags: Flags,
         stop: &StopConditions,
         h: f64,
     ) -> f64 {
-        let g = |theta: f64| -> f64 {
+        let mut g = |theta: f64| -> f64 {
             let s = self.rk4(y, k1, held, flags.on_ground, theta * h);
             self.event_value(ev, &s, stop, &flags).unwrap_or(0.0)
         };
@@ -1248,7 +1270,7 @@ impl Simulator {
 }
 
 /// Event function from precomputed kinematics (>= 0 means the event has happened).
-#[inline]
+#[inline(always)]
 fn event_value_kin(
     ev: Event,
     kin: &Kinematics,

@@ -249,8 +249,10 @@ fn aero_tables_clamp_inputs() {
 }
 
 /// The propagator's held lift/drag path (`hold_lift_drag` at one Mach, `held_lift_drag` at
-/// other Machs, inside and outside the held node window) equals `coeffs` to rounding
+/// other Machs, inside and outside the held cell) equals `coeffs` to rounding
 /// (1e-13 absolute on CL and CD, which are O(0.01-1)), and `lift_drag` equals it exactly.
+/// The lazy form the propagator uses (`hold_lift_drag_lazy` + `held_lift_drag_mut`, which
+/// moves its cell along) gives exactly the bits of `held_lift_drag`.
 #[test]
 fn aero_held_lift_drag_matches_coeffs() {
     let t = AeroTables::wcc(AeroOptions::default());
@@ -260,12 +262,14 @@ fn aero_held_lift_drag_matches_coeffs() {
         for alpha in [-0.5, 0.0, 1.3, 3.5, 6.06, 12.0, 14.0] {
             for elevon in [-25.0, -20.0, -7.3, 0.0, 4.2, 20.0] {
                 let held = t.hold_lift_drag(m0, alpha, elevon);
+                let mut lazy = t.hold_lift_drag_lazy(alpha, elevon);
                 for dm in [
                     -0.2, -0.01, -0.003, 0.0, 0.002, 0.006, 0.013, 0.05, 0.3, 1.0,
                 ] {
                     let m = m0 + dm;
                     let c = t.coeffs(m, alpha, elevon);
                     let (cl, cd) = t.held_lift_drag(&held, m);
+                    assert_eq!(t.held_lift_drag_mut(&mut lazy, m), (cl, cd));
                     worst = worst.max((cl - c.cl).abs()).max((cd - c.cd).abs());
                     assert_eq!(t.lift_drag(m, t.alpha_cell(alpha), elevon), (c.cl, c.cd));
                 }

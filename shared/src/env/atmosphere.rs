@@ -564,13 +564,15 @@ impl Us76 {
     #[inline(always)]
     fn interval(&self, alt_m: f64) -> (&Interval, f64) {
         let h = alt_m.clamp(US76_MIN_ALT_M, US76_MAX_ALT_M);
-        // `as usize` saturates (NaN -> 0), so the index is always in range. The index uses the
-        // reciprocal step (no division); next to a knot it may pick the neighbouring interval,
-        // which has the same value there (C2 spline) to rounding.
+        // `as u32` saturates (NaN -> 0), so the index is always in range (and it is cheaper
+        // than `as usize`: one conversion instead of two plus the fix-ups; the result is the
+        // same after the `min`). The index uses the reciprocal step (no division); next to a
+        // knot it may pick the neighbouring interval, which has the same value there (C2
+        // spline) to rounding.
         let i = if h < KNOT_SPLIT_M {
-            (((h - US76_MIN_ALT_M) * (1.0 / KNOT_STEP_LOW_M)) as usize).min(N_INT_LOW - 1)
+            ((((h - US76_MIN_ALT_M) * (1.0 / KNOT_STEP_LOW_M)) as u32) as usize).min(N_INT_LOW - 1)
         } else {
-            (N_INT_LOW + ((h - KNOT_SPLIT_M) * (1.0 / KNOT_STEP_HIGH_M)) as usize)
+            (N_INT_LOW + (((h - KNOT_SPLIT_M) * (1.0 / KNOT_STEP_HIGH_M)) as u32) as usize)
                 .min(N_INT_LOW + N_INT_HIGH - 1)
         };
         let iv = &self.intervals[i];
@@ -586,6 +588,27 @@ impl Us76 {
         let ln_rho = cubic(&iv.ln_rho, t);
         let ln_p = cubic(&iv.ln_p, t);
         (ln_rho.exp(), (GAMMA * (ln_p - ln_rho).exp()).sqrt())
+    }
+
+    /// Density (kg/m^3), speed of sound (m/s) and density scale height (m) at `alt_m`: the same
+    /// values as those fields of [`Us76::sample`] (same bits), without the pressure and the
+    /// temperature (the guidance step needs only these three: one `exp` fewer).
+    #[inline]
+    pub fn density_sound_and_scale_height(&self, alt_m: f64) -> (f64, f64, f64) {
+        let (iv, t) = self.interval(alt_m);
+        let ln_rho = cubic(&iv.ln_rho, t);
+        let ln_p = cubic(&iv.ln_p, t);
+        let dln_rho = cubic_deriv(&iv.ln_rho, t);
+        let scale_height = if dln_rho < -1e-12 {
+            -1.0 / dln_rho
+        } else {
+            1e12
+        };
+        (
+            ln_rho.exp(),
+            (GAMMA * (ln_p - ln_rho).exp()).sqrt(),
+            scale_height,
+        )
     }
 
     /// Atmospheric state at geometric altitude `alt_m` (clamped to [-5 km, 1000 km]).

@@ -110,6 +110,36 @@ impl MonotoneHermite {
         while k + 2 < n && x >= self.xs[k + 1] {
             k += 1;
         }
+        self.segment(k, x)
+    }
+
+    /// [`eval`](Self::eval) with the node interval searched from `*hint` (updated to the
+    /// interval of `x`): the same interval, so the same bits, and no scan from the first node
+    /// when `x` moves slowly (the guidance's E_hat from one step to the next).
+    #[inline]
+    pub fn eval_from(&self, x: f64, hint: &mut usize) -> f64 {
+        let n = self.xs.len();
+        if n == 1 || x.is_nan() || x <= self.xs[0] {
+            return self.ys[0];
+        }
+        if x >= self.xs[n - 1] {
+            return self.ys[n - 1];
+        }
+        // The interval k with xs[k] <= x < xs[k + 1] (k <= n - 2), as in `eval`.
+        let mut k = (*hint).min(n - 2);
+        while k > 0 && x < self.xs[k] {
+            k -= 1;
+        }
+        while k + 2 < n && x >= self.xs[k + 1] {
+            k += 1;
+        }
+        *hint = k;
+        self.segment(k, x)
+    }
+
+    /// The cubic of interval k at x (xs[k] <= x <= xs[k + 1]).
+    #[inline(always)]
+    fn segment(&self, k: usize, x: f64) -> f64 {
         let h = self.xs[k + 1] - self.xs[k];
         let t = (x - self.xs[k]) / h;
         let t2 = t * t;

@@ -325,6 +325,7 @@ impl NodeLayout {
             direction: MonotoneHermite::new(xs, cd)?,
             law: ThrottleLaw::new(limits),
             e_hat0: initial.e_hat,
+            hints: [0; 3],
         })
     }
 }
@@ -451,6 +452,9 @@ pub struct NodeGuidance {
     pub law: ThrottleLaw,
     /// E_hat of the fixed first node (the initial state).
     pub e_hat0: f64,
+    /// Node intervals of the last `command` (alpha, magnitude, direction), where the next
+    /// interpolation starts its search ([`MonotoneHermite::eval_from`]: same values).
+    hints: [usize; 3],
 }
 
 impl NodeGuidance {
@@ -475,19 +479,23 @@ impl Guidance for NodeGuidance {
     fn command(&mut self, input: &GuidanceInput<'_>) -> GuidanceCommand {
         // Only the interpolants the parameter set uses are evaluated.
         let x = input.e_hat;
+        let mut hints = self.hints;
+        let [ha, hm, hd] = &mut hints;
         let throttle = match self.set.magnitude {
-            ThrustMagnitude::Phi => ThrottleCommand::Phi(self.magnitude.eval(x)),
+            ThrustMagnitude::Phi => ThrottleCommand::Phi(self.magnitude.eval_from(x, hm)),
             ThrustMagnitude::ThrottleFactor => {
-                ThrottleCommand::ThrottleFactor(self.magnitude.eval(x))
+                ThrottleCommand::ThrottleFactor(self.magnitude.eval_from(x, hm))
             }
             ThrustMagnitude::ThrottleLaw => ThrottleCommand::Phi(self.law.command(input)),
         };
         let tvc = match self.set.direction {
             ThrustDirection::NoTvc => TvcMode::Off,
-            _ => self.tvc(self.direction.eval(x)),
+            _ => self.tvc(self.direction.eval_from(x, hd)),
         };
+        let alpha_rad = self.alpha.eval_from(x, ha);
+        self.hints = hints;
         GuidanceCommand {
-            alpha_rad: self.alpha.eval(x),
+            alpha_rad,
             throttle,
             tvc,
         }

@@ -19,10 +19,11 @@
 //!   alpha 0 or elevon 0, so the tables always return finite numbers.
 //!
 //! The propagator holds alpha and the elevon over a guidance step, so it uses
-//! [`AeroTables::hold_lift_drag`] once per step (CL and CD at the Mach nodes around the
-//! current Mach, Cm not needed) and [`AeroTables::held_lift_drag`] at each RK4 stage (linear
-//! in Mach between those node values): the same bilinear interpolation as
-//! [`AeroTables::coeffs`] evaluated in another order (equal to 1e-13, tested).
+//! [`AeroTables::hold_lift_drag_lazy`] once per step and [`AeroTables::held_lift_drag_mut`] at
+//! each RK4 stage (CL and CD at the two Mach nodes of the stage's cell, Cm not needed,
+//! computed when the stage enters a cell and kept; linear in Mach between them): the same
+//! bilinear interpolation as [`AeroTables::coeffs`] evaluated in another order (equal to
+//! 1e-13, tested).
 //!
 //! The grid has nodes at the blend-band edges (M 1.15, 1.35, 3.9, 4.1), where the blended
 //! coefficients have kinks, so the only interpolation error is the fits' curvature inside a
@@ -645,17 +646,15 @@ pub struct AlphaCell {
     fa: f64,
 }
 
-/// Mach nodes held by [`HeldLiftDrag`].
-const HOLD_WINDOW: usize = 4;
-
-/// CL and CD at a few Mach nodes for one angle of attack and elevon deflection (see
-/// [`AeroTables::hold_lift_drag`]).
+/// CL and CD at the two Mach nodes of one table cell for one angle of attack and elevon
+/// deflection (see [`AeroTables::hold_lift_drag`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeldLiftDrag {
     alpha: AlphaCell,
     elevon_deg: f64,
-    base: usize,
-    values: [[f64; 2]; HOLD_WINDOW],
+    /// Mach cell whose nodes `values` holds (`usize::MAX`: none yet).
+    cell: usize,
+    values: [[f64; 2]; 2],
 }
 
 /// Values per table node: [CL, CD, Cm] x (delta^0 ..= delta^5), flat.
@@ -754,11 +753,11 @@ impl AeroTables {
         let m = sanitize(mach, MACH_MIN, MACH_MAX, MACH_MIN);
         if m < TABLE_MACH_SPLIT {
             let u = (m - MACH_MIN) * self.inv_mach_low;
-            let i = (u as usize).min(self.n_mach_low - 1);
+            let i = ((u as u32) as usize).min(self.n_mach_low - 1);
             (i, u - i as f64)
         } else {
             let u = (m - TABLE_MACH_SPLIT) * self.inv_mach_high;
-            let i = (u as usize).min(self.n_mach_high - 1);
+            let i = ((u as u32) as usize).min(self.n_mach_high - 1);
             (self.n_mach_low + i, u - i as f64)
         }
     }
@@ -769,7 +768,7 @@ impl AeroTables {
     pub fn alpha_cell(&self, alpha_deg: f64) -> AlphaCell {
         let a = sanitize(alpha_deg, 0.0, ALPHA_MAX_DEG, 0.0);
         let ua = a * self.inv_alpha;
-        let j = (ua as usize).min(self.n_alpha - 2);
+        let j = ((ua as u32) as usize).min(self.n_alpha - 2);
         AlphaCell {
             j,
             fa: ua - j as f64,
@@ -830,40 +829,76 @@ impl AeroTables {
     }
 
     /// Prepares [`AeroTables::held_lift_drag`] for a held angle of attack and elevon
-    /// deflection: CL and CD at the Mach nodes around `mach` (from one cell below to two
-    /// above its cell), so that the RK4 stages of a guidance step only interpolate in Mach.
+    /// deflection: CL and CD at the two Mach nodes of the cell of `mach`, so that the RK4
+    /// stages of a guidance step only interpolate in Mach.
     pub fn hold_lift_drag(&self, mach: f64, alpha_deg: f64, elevon_deg: f64) -> HeldLiftDrag {
-        let alpha = self.alpha_cell(alpha_deg);
-        let d = clamp_elevon_deg(elevon_deg);
-        let n_nodes = self.n_mach_low + self.n_mach_high + 1;
+        let mut held = self.hold_lift_drag_lazy(alpha_deg, elevon_deg);
         let (i, _) = self.mach_cell(mach);
-        let base = i.saturating_sub(1).min(n_nodes - HOLD_WINDOW);
-        let mut values = [[0.0; 2]; HOLD_WINDOW];
-        for (k, v) in values.iter_mut().enumerate() {
-            *v = self.node_lift_drag(base + k, alpha, d);
-        }
+        self.move_held(&mut held, i);
+        held
+    }
+
+    /// [`AeroTables::hold_lift_drag`] without evaluating any node: the nodes of a cell are
+    /// computed when [`AeroTables::held_lift_drag_mut`] first needs them and kept while the
+    /// Mach number stays in that cell (the same node values, so the same bits; the RK4 stages
+    /// of one guidance step touch one cell, sometimes two).
+    #[inline]
+    pub fn hold_lift_drag_lazy(&self, alpha_deg: f64, elevon_deg: f64) -> HeldLiftDrag {
         HeldLiftDrag {
-            alpha,
-            elevon_deg: d,
-            base,
-            values,
+            alpha: self.alpha_cell(alpha_deg),
+            elevon_deg: clamp_elevon_deg(elevon_deg),
+            cell: usize::MAX,
+            values: [[0.0; 2]; 2],
         }
     }
 
+    /// Makes `held` hold the nodes of Mach cell `i` (`i` and `i + 1`), reusing a node it
+    /// already holds.
+    #[inline(never)]
+    fn move_held(&self, held: &mut HeldLiftDrag, i: usize) {
+        let (alpha, d) = (held.alpha, held.elevon_deg);
+        held.values = if held.cell != usize::MAX && held.cell + 1 == i {
+            [held.values[1], self.node_lift_drag(i + 1, alpha, d)]
+        } else if held.cell != usize::MAX && i + 1 == held.cell {
+            [self.node_lift_drag(i, alpha, d), held.values[0]]
+        } else {
+            [
+                self.node_lift_drag(i, alpha, d),
+                self.node_lift_drag(i + 1, alpha, d),
+            ]
+        };
+        held.cell = i;
+    }
+
+    /// [`AeroTables::held_lift_drag`] that moves the held cell to the cell of `mach` when it
+    /// is another one (computing only the new node values): the same bits.
+    #[inline(always)]
+    pub fn held_lift_drag_mut(&self, held: &mut HeldLiftDrag, mach: f64) -> (f64, f64) {
+        let (i, fm) = self.mach_cell(mach);
+        if i != held.cell {
+            self.move_held(held, i);
+        }
+        let [g0, g1] = held.values;
+        (
+            (1.0 - fm) * g0[0] + fm * g1[0],
+            (1.0 - fm) * g0[1] + fm * g1[1],
+        )
+    }
+
     /// CL and CD at `mach` for the alpha and elevon of `held`: linear in Mach between the
-    /// held node values (nodes outside the held window are evaluated on the fly). The same
+    /// held node values (the nodes of another cell are evaluated on the fly). The same
     /// bilinear interpolation of the tables as [`AeroTables::coeffs`], evaluated in another
     /// order (values differ by rounding only, ~1e-16 relative; tested).
     #[inline(always)]
     pub fn held_lift_drag(&self, held: &HeldLiftDrag, mach: f64) -> (f64, f64) {
         let (i, fm) = self.mach_cell(mach);
-        let (g0, g1) = if i >= held.base && i + 1 < held.base + HOLD_WINDOW {
-            (held.values[i - held.base], held.values[i + 1 - held.base])
+        let [g0, g1] = if i == held.cell {
+            held.values
         } else {
-            (
+            [
                 self.node_lift_drag(i, held.alpha, held.elevon_deg),
                 self.node_lift_drag(i + 1, held.alpha, held.elevon_deg),
-            )
+            ]
         };
         (
             (1.0 - fm) * g0[0] + fm * g1[0],

@@ -261,13 +261,36 @@ impl Engine {
         } else {
             mach.clamp(nodes[0], nodes[n - 1])
         };
-        // `as usize` saturates; the bucket start is at or above its lut node.
-        let b = (((x - nodes[0]) * self.mach_lut_scale) as usize).min(self.mach_lut.len() - 1);
+        // `as u32` saturates (cheaper than `as usize`, same index after the `min`); the bucket
+        // start is at or above its lut node.
+        let b =
+            ((((x - nodes[0]) * self.mach_lut_scale) as u32) as usize).min(self.mach_lut.len() - 1);
         let mut i = self.mach_lut[b] as usize;
         while i + 2 < n && nodes[i + 1] <= x {
             i += 1;
         }
         (i, (x - nodes[i]) * self.mach_inv_width[i])
+    }
+
+    /// [`locate_mach`](Self::locate_mach) trying the cell `*hint` first (updated to the cell
+    /// found): the same cell, so the same bits (the cell is unique: nodes[i] <= x <
+    /// nodes[i + 1], or the last cell at the top node).
+    #[inline(always)]
+    fn locate_mach_from(&self, mach: f64, hint: &mut usize) -> (usize, f64) {
+        let nodes = &self.mach;
+        let n = nodes.len();
+        let x = if mach.is_nan() {
+            nodes[0]
+        } else {
+            mach.clamp(nodes[0], nodes[n - 1])
+        };
+        let h = *hint;
+        if h + 1 < n && nodes[h] <= x && (x < nodes[h + 1] || h + 2 == n) {
+            return (h, (x - nodes[h]) * self.mach_inv_width[h]);
+        }
+        let found = self.locate_mach(mach);
+        *hint = found.0;
+        found
     }
 
     /// Bilinear (Mach, q) corners: (offset of the phi row, weight).
@@ -327,6 +350,41 @@ impl Engine {
             }
         }
         (kt, kf)
+    }
+
+    /// [`thrust_and_fuel_flow`](Self::thrust_and_fuel_flow) with the Mach cell searched from
+    /// `*mach_hint` (updated; start with any value, e.g. 0): the same bits, and no table lookup
+    /// while the Mach number stays in one cell (the propagator's RK4 stages).
+    #[inline(always)]
+    pub fn thrust_and_fuel_flow_from(
+        &self,
+        mach: f64,
+        vel_m_s: f64,
+        q_pa: f64,
+        seg: Option<PhiSegment>,
+        mach_hint: &mut usize,
+    ) -> (f64, f64) {
+        let Some(seg) = seg else {
+            return (0.0, 0.0);
+        };
+        let factor = self.flow_factor(vel_m_s, q_pa);
+        let (kt, kf) = if self.q_independent || self.q_pa.len() < 2 {
+            let PhiSegment { k, u } = seg;
+            let (mut kt, mut kf) = (0.0, 0.0);
+            let mut add = |base: usize, w: f64| {
+                let ([t0, f0], [t1, f1]) = (self.tf[base + k], self.tf[base + k + 1]);
+                kt += w * (t0 + u * (t1 - t0));
+                kf += w * (f0 + u * (f1 - f0));
+            };
+            let np = self.phi.len();
+            let (im, fm) = self.locate_mach_from(mach, mach_hint);
+            add(im * np, 1.0 - fm);
+            add((im + 1) * np, fm);
+            (kt, kf)
+        } else {
+            self.coefficients(mach, q_pa, seg)
+        };
+        ((kt * factor).max(0.0), (kf * factor).max(0.0))
     }
 
     /// Thrust (N) and fuel flow (kg/s) at (Mach, airspeed m/s, q Pa) on a precomputed phi

@@ -165,7 +165,10 @@ fn solve_monotone(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool) {
     if (f_lo < 0.0) == (f_hi < 0.0) && f_lo != 0.0 && f_hi != 0.0 {
         return (if f_lo.abs() <= f_hi.abs() { lo } else { hi }, true);
     }
-    (solve_bracketed(m, offset, lo, hi, guess), false)
+    (
+        solve_bracketed_with(m, offset, lo, hi, f_lo, f_hi, guess),
+        false,
+    )
 }
 
 /// Elevon for a general moment polynomial: the 1-deg cell nearest to 0 deg that contains a sign
@@ -199,13 +202,27 @@ fn solve_by_search(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool) {
 /// Root of `f` in [a, b] with f(a) f(b) <= 0: safeguarded Newton with bisection fallback,
 /// starting from `guess` when it lies strictly inside the bracket, else from the midpoint
 /// (0 deg for the full range).
-fn solve_bracketed(m: &MomentPoly, offset: f64, mut a: f64, mut b: f64, guess: f64) -> f64 {
+fn solve_bracketed(m: &MomentPoly, offset: f64, a: f64, b: f64, guess: f64) -> f64 {
+    let (fa, fb) = (m.eval(a) + offset, m.eval(b) + offset);
+    solve_bracketed_with(m, offset, a, b, fa, fb, guess)
+}
+
+/// [`solve_bracketed`] with `fa = f(a)` and `fb = f(b)` already evaluated (by the caller's
+/// bracket test: the same values, so the same result).
+fn solve_bracketed_with(
+    m: &MomentPoly,
+    offset: f64,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    fb: f64,
+    guess: f64,
+) -> f64 {
     let f = |d: f64| m.eval(d) + offset;
-    let mut fa = f(a);
     if fa == 0.0 {
         return a;
     }
-    if f(b) == 0.0 {
+    if fb == 0.0 {
         return b;
     }
     let mut x = if guess > a && guess < b {
@@ -268,7 +285,9 @@ impl Vehicle {
     }
 
     /// [`Vehicle::trim_with_guess`] with `alpha.sin_cos()` of the (finite) angle of attack
-    /// already computed by the caller (the propagator holds them).
+    /// already computed by the caller (the propagator holds them). Inlined so that the
+    /// propagator, which does not read `cl`, `cd`, `lift_n` and `drag_n`, does not compute them.
+    #[inline]
     pub(crate) fn trim_sin_cos(
         &self,
         input: &TrimInput,
@@ -327,7 +346,9 @@ impl Vehicle {
                 }
             }
         };
-        let m_tvc = arm * thrust * eps_t.sin();
+        // sin(+-0) = +-0 exactly: skip the call without TVC (same bits).
+        let sin_eps = if eps_t == 0.0 { eps_t } else { eps_t.sin() };
+        let m_tvc = arm * thrust * sin_eps;
 
         if qsc <= 0.0 {
             return TrimResult {
