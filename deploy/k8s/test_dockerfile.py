@@ -51,5 +51,10 @@ def test_image_matches_the_manifests():
             for c in pod["containers"]:
                 assert c["command"][0].startswith("/usr/local/bin/ascent-")
                 assert f"{c['command'][0].removeprefix('/usr/local/bin/')}" in text
+                secrets = {v["name"] for v in pod.get("volumes", []) if "secret" in v}
                 for m in c.get("volumeMounts", []):
-                    assert m["mountPath"] == "/var/lib/ascent"
+                    if m["name"] in secrets:
+                        # Token files from the Secret: read-only, outside the image's paths.
+                        assert m["readOnly"] is True and m["mountPath"] == "/etc/ascent/tokens"
+                    else:
+                        assert m["mountPath"] == "/var/lib/ascent"

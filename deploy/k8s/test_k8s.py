@@ -132,7 +132,7 @@ def test_objects_are_consistent(kdir):
     # The PVC template is mounted.
     vct = {v["metadata"]["name"] for v in coord["spec"]["volumeClaimTemplates"]}
     mounts = {m["name"] for m in coord["spec"]["template"]["spec"]["containers"][0]["volumeMounts"]}
-    assert mounts == vct
+    assert mounts == vct | {"tokens"}
     # HPA and PDB target the workers.
     hpa = objs[("HorizontalPodAutoscaler", "ascent-worker")]
     assert hpa["spec"]["scaleTargetRef"] == {
