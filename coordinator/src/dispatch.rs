@@ -52,6 +52,7 @@
 //! takes `max_attempts` such coincidences to quarantine it; a poison vector that kills or hangs
 //! every worker it reaches is isolated in log2(chunk) + `max_attempts` failures.
 
+use crate::auth::AuthChannel;
 use ascent_proto::pb;
 use ascent_proto::pb::evaluator_client::EvaluatorClient;
 use std::collections::{BTreeMap, HashMap, VecDeque};
@@ -59,7 +60,7 @@ use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::{mpsc, watch, Notify};
-use tonic::transport::{Channel, Endpoint};
+use tonic::transport::Endpoint;
 
 /// Lease granted to registering workers.
 pub const LEASE: Duration = Duration::from_secs(10);
@@ -201,7 +202,7 @@ pub enum Origin {
 }
 
 struct WorkerEntry {
-    client: EvaluatorClient<Channel>,
+    client: EvaluatorClient<AuthChannel>,
     origin: Origin,
     threads: u32,
     lease_until: Option<Instant>,
@@ -221,7 +222,7 @@ struct WorkerEntry {
 }
 
 impl WorkerEntry {
-    fn new(client: EvaluatorClient<Channel>, origin: Origin, threads: u32) -> Self {
+    fn new(client: EvaluatorClient<AuthChannel>, origin: Origin, threads: u32) -> Self {
         Self {
             client,
             origin,
@@ -269,8 +270,13 @@ pub struct WorkerPool {
     next_attempt: AtomicU64,
 }
 
-fn make_client(address: &str) -> Result<EvaluatorClient<Channel>, DispatchError> {
+fn make_client(address: &str) -> Result<EvaluatorClient<AuthChannel>, DispatchError> {
     let ep = Endpoint::from_shared(address.to_string()).map_err(|e| DispatchError::BadAddress {
+        address: address.into(),
+        message: e.to_string(),
+    })?;
+    // TLS to the worker when the coordinator was given --worker-tls-ca and the URL is https.
+    let ep = crate::auth::worker_endpoint(ep).map_err(|e| DispatchError::BadAddress {
         address: address.into(),
         message: e.to_string(),
     })?;
@@ -280,7 +286,8 @@ fn make_client(address: &str) -> Result<EvaluatorClient<Channel>, DispatchError>
         .http2_keep_alive_interval(Duration::from_secs(5))
         .keep_alive_timeout(Duration::from_secs(5))
         .connect_lazy();
-    Ok(EvaluatorClient::new(ch)
+    // Every EvaluateBatch call carries the worker token (a no-op wrapper without one).
+    Ok(EvaluatorClient::new(crate::auth::outbound_worker(ch))
         .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
         .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES))
 }
@@ -708,7 +715,7 @@ impl WorkerPool {
     }
 
     /// Takes an idle healthy worker, preferring one not in `avoid`.
-    fn take_idle(&self, avoid: &[String]) -> Option<(String, EvaluatorClient<Channel>)> {
+    fn take_idle(&self, avoid: &[String]) -> Option<(String, EvaluatorClient<AuthChannel>)> {
         let now = Instant::now();
         let mut w = self.lock();
         let pick = w
