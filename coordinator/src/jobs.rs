@@ -522,7 +522,14 @@ struct Loop {
     ck_bytes: u64,
     ck_max_bytes: u64,
     ck_time_s: f64,
+    /// Checkpoints skipped because the previous write was still running.
+    ck_skipped: u64,
+    /// The checkpoint write in flight (a blocking task): its outcome, size and duration.
+    ck_task: Option<tokio::task::JoinHandle<CheckpointWrite>>,
 }
+
+/// Outcome of one checkpoint write: result (a first failure's report), bytes, seconds.
+type CheckpointWrite = (Result<(), Option<String>>, u64, f64);
 
 enum Stop {
     Done(String),
@@ -709,7 +716,40 @@ impl Loop {
         }
     }
 
-    /// Writes the checkpoint of the boundary after generation `completed` (sync mode).
+    /// Takes the outcome of the checkpoint write in flight, waiting for it if `wait`; returns
+    /// whether no write is in flight any more.
+    async fn collect_checkpoint(&mut self, wait: bool) -> bool {
+        let Some(h) = self.ck_task.take() else {
+            return true;
+        };
+        if !wait && !h.is_finished() {
+            self.ck_task = Some(h);
+            return false;
+        }
+        match h.await {
+            Ok((Ok(()), bytes, dt)) => {
+                self.ck_count += 1;
+                self.ck_bytes += bytes;
+                self.ck_max_bytes = self.ck_max_bytes.max(bytes);
+                self.ck_time_s += dt;
+            }
+            Ok((Err(first), _, _)) => {
+                if let Some(w) = first {
+                    self.job.lock().storage_warning = Some(w.clone());
+                    self.warnings.push(w);
+                }
+            }
+            Err(e) => tracing::error!(job = %self.job.id, "checkpoint task: {e}"),
+        }
+        true
+    }
+
+    /// Checkpoints the boundary after generation `completed` (sync mode): the state is
+    /// serialised here, the file written by a blocking task (temporary file, fsync, rename,
+    /// directory fsync) while the next generation runs. While a write is still in flight the
+    /// boundary is skipped (counted), so the loop never waits for the disk and at most one
+    /// write is pending; a resume then starts from the last checkpoint written.
+    /// The caller has checked ([`Loop::collect_checkpoint`]) that no write is in flight.
     fn checkpoint(&mut self, islands: &[IslandRun], completed: u64) {
         let t0 = Instant::now();
         let ck = Checkpoint {
@@ -739,22 +779,16 @@ impl Loop {
                 .collect(),
         };
         let bytes = ck.to_bytes();
-        match self.rundir.write_checkpoint(&bytes) {
-            Ok(()) => {
-                let dt = t0.elapsed().as_secs_f64();
-                self.ck_count += 1;
-                self.ck_bytes += bytes.len() as u64;
-                self.ck_max_bytes = self.ck_max_bytes.max(bytes.len() as u64);
-                self.ck_time_s += dt;
-                tracing::debug!(job = %self.job.id, generation = completed, bytes = bytes.len(), ms = dt * 1e3, "checkpoint written");
-            }
-            Err(first) => {
-                if let Some(w) = first {
-                    self.job.lock().storage_warning = Some(w.clone());
-                    self.warnings.push(w);
-                }
-            }
-        }
+        let serialise_s = t0.elapsed().as_secs_f64();
+        let rundir = self.rundir.clone();
+        let id = self.job.id.clone();
+        self.ck_task = Some(tokio::task::spawn_blocking(move || {
+            let t1 = Instant::now();
+            let r = rundir.write_checkpoint(&bytes);
+            let dt = t1.elapsed().as_secs_f64();
+            tracing::debug!(job = %id, generation = completed, bytes = bytes.len(), serialise_ms = serialise_s * 1e3, write_ms = dt * 1e3, "checkpoint written");
+            (r, bytes.len() as u64, serialise_s + dt)
+        }));
     }
 
     /// Restores a checkpoint into the loop; returns the islands and the generation to continue
@@ -1021,7 +1055,11 @@ impl Loop {
             if *self.cancel.borrow() {
                 return Stop::Cancelled;
             }
-            self.checkpoint(islands, completed);
+            if self.collect_checkpoint(false).await {
+                self.checkpoint(islands, completed);
+            } else {
+                self.ck_skipped += 1;
+            }
             let target = completed + 1;
             while islands.iter().any(|i| i.algo.generation() < target) {
                 if let Err(s) = self.round(islands, Some(target), target).await {
@@ -1202,6 +1240,8 @@ async fn run_job(
         ck_bytes: 0,
         ck_max_bytes: 0,
         ck_time_s: 0.0,
+        ck_skipped: 0,
+        ck_task: None,
     };
     let mut resumed = None;
     match start {
@@ -1259,11 +1299,13 @@ async fn run_job(
         wall,
         if wall > 0.0 { 100.0 * coordinator_s / wall } else { 0.0 }
     );
+    lp.collect_checkpoint(true).await;
     let mut message = message;
     if lp.ck_count > 0 {
         message = format!(
-            "{message}; {} checkpoints, mean {:.1} kB, max {:.1} kB, mean {:.2} ms",
+            "{message}; {} checkpoints ({} skipped while a write was in flight), mean {:.1} kB, max {:.1} kB, mean {:.2} ms to serialise and write",
             lp.ck_count,
+            lp.ck_skipped,
             lp.ck_bytes as f64 / lp.ck_count as f64 / 1e3,
             lp.ck_max_bytes as f64 / 1e3,
             lp.ck_time_s / lp.ck_count as f64 * 1e3
@@ -1289,4 +1331,130 @@ async fn run_job(
     };
     lp.event(state, u64::from(generation), m.as_ref(), message.clone());
     tracing::info!(job = %job.id, state = ?state, "{message}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn test_loop(on_poison: &str) -> Loop {
+        let spec = crate::spec::from_toml(&format!(
+            r#"
+            on_poison = "{on_poison}"
+            [problem.benchmark]
+            name = "zdt1"
+            [[archipelago.islands]]
+            algorithm = "nsga2"
+            population = 8
+            [stop]
+            generations = 2
+            "#
+        ))
+        .expect("spec");
+        let valid = spec.validate().expect("valid");
+        let (events, _) = broadcast::channel(16);
+        let (cancel, cancel_rx) = watch::channel(false);
+        let job = Arc::new(Job {
+            id: "job-test".into(),
+            spec,
+            state: Mutex::new(JobShared {
+                state: pb::JobState::Running,
+                history: vec![],
+                result: None,
+                storage_warning: None,
+            }),
+            events,
+            cancel,
+        });
+        let migrator = Migrator::new(valid.archipelago.clone(), 0);
+        Loop {
+            job,
+            spec_hash: ckpt::spec_hash(&valid.spec),
+            valid,
+            pool: WorkerPool::new(),
+            dopts: DispatchOptions::default(),
+            rundir: RunDir::open(std::env::temp_dir().join("ascent-jobs-unit-test-unused")),
+            cancel: cancel_rx,
+            start: Instant::now(),
+            evaluations: 0,
+            failed_evaluations: 0,
+            stage: 0,
+            reference: vec![],
+            dispatch_time_s: 0.0,
+            migrator,
+            migrations: vec![],
+            fresh_migrations: vec![],
+            hypervolume_history: vec![],
+            quarantined: vec![],
+            restarts: 0,
+            resumed_from: 0,
+            warnings: vec![],
+            ck_count: 0,
+            ck_bytes: 0,
+            ck_max_bytes: 0,
+            ck_time_s: 0.0,
+            ck_skipped: 0,
+            ck_task: None,
+        }
+    }
+
+    fn poison() -> EvalOutcome {
+        EvalOutcome::Quarantined {
+            attempts: 3,
+            reason: "worker crashed on this chunk".into(),
+        }
+    }
+
+    /// on_poison = "worst": the quarantined vector gets the failed-evaluation penalty and is
+    /// recorded with its island, generation, decision vector, attempts and reason (issue 7,
+    /// Faults 3); ordinary outcomes pass through.
+    #[test]
+    fn quarantined_vector_gets_worst_fitness_and_is_recorded() {
+        let mut lp = test_loop("worst");
+        let x = vec![0.25; 30];
+        let (raw, feasible) = lp.outcome_raw(poison(), 1, 7, &x).ok().expect("worst");
+        assert_eq!(raw, vec![FAILED_RAW_VALUE; lp.valid.info.raw_names.len()]);
+        assert!(!feasible);
+        assert_eq!(
+            lp.quarantined,
+            vec![pb::QuarantinedVector {
+                island: 1,
+                generation: 7,
+                x: x.clone(),
+                attempts: 3,
+                reason: "worker crashed on this chunk".into(),
+            }]
+        );
+        assert_eq!(lp.failed_evaluations, 1);
+        let ok = EvalOutcome::Ok {
+            raw: vec![0.5, 1.5],
+            feasible: true,
+        };
+        assert_eq!(
+            lp.outcome_raw(ok, 0, 7, &x).ok(),
+            Some((vec![0.5, 1.5], true))
+        );
+        assert_eq!(lp.quarantined.len(), 1);
+        let r = lp.result(&[], pb::JobState::Succeeded, String::new());
+        assert_eq!(r.quarantined, lp.quarantined);
+    }
+
+    /// on_poison = "fail": the job stops with a message naming the vector, island, generation
+    /// and reason.
+    #[test]
+    fn quarantined_vector_fails_the_job_when_asked() {
+        let mut lp = test_loop("fail");
+        let x = vec![0.5; 30];
+        match lp.outcome_raw(poison(), 2, 4, &x) {
+            Err(Stop::Failed(m)) => {
+                assert!(m.contains("island 2"), "{m}");
+                assert!(m.contains("generation 4"), "{m}");
+                assert!(m.contains("x = [0.5, 0.5"), "{m}");
+                assert!(m.contains("worker crashed on this chunk"), "{m}");
+                assert!(m.contains("3 attempts"), "{m}");
+            }
+            _ => panic!("expected a failure"),
+        }
+        assert_eq!(lp.quarantined.len(), 1);
+    }
 }

@@ -365,4 +365,46 @@ mod tests {
             json!([{"generation": 10, "source": 1, "destination": 0, "offered": 3, "accepted": 0}])
         );
     }
+
+    /// Disk full (events.jsonl a symlink to /dev/full: ENOSPC) and a run directory replaced by
+    /// a regular file (ENOTDIR; chmod does not stop root): each kind of write failure is
+    /// reported once (first failure), counted after, summarised, and never panics.
+    #[test]
+    fn write_failures_are_reported_once_and_summarised() {
+        let root = std::env::temp_dir().join(format!("ascent-rundir-full-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(&root).expect("root");
+        let spec = crate::spec::from_toml(
+            "[problem.benchmark]\nname = \"zdt1\"\n[[archipelago.islands]]\nalgorithm = \"nsga2\"\npopulation = 8\n[stop]\ngenerations = 1\n",
+        )
+        .expect("spec");
+        let (dir, warning) = RunDir::create(&root, "job-0001", &spec);
+        assert_eq!(warning, None);
+        assert_eq!(dir.append_event(&pb::ProgressEvent::default()), None);
+        if std::path::Path::new("/dev/full").exists() {
+            std::fs::remove_file(dir.path().join("events.jsonl")).expect("rm");
+            std::os::unix::fs::symlink("/dev/full", dir.path().join("events.jsonl"))
+                .expect("symlink");
+            let first = dir.append_event(&pb::ProgressEvent::default());
+            let first = first.expect("first failure reported");
+            assert!(first.contains("events.jsonl"), "{first}");
+            assert!(first.contains("continues in memory"), "{first}");
+            assert_eq!(dir.append_event(&pb::ProgressEvent::default()), None);
+            let sum = dir.failure_summary().expect("summary");
+            assert!(sum.contains("events.jsonl: 2 failed"), "{sum}");
+        }
+        // The directory replaced by a file: checkpoint and result fail (ENOTDIR).
+        std::fs::remove_dir_all(dir.path()).expect("rm dir");
+        std::fs::write(dir.path(), b"not a directory").expect("file");
+        let e = dir.write_checkpoint(b"{}").unwrap_err();
+        assert!(e.expect("first").contains("checkpoint"));
+        let w = dir
+            .write_result(&pb::JobResult::default())
+            .expect("first result failure");
+        assert!(w.contains("result"), "{w}");
+        // Submission into an unwritable root: the job still gets its (in-memory) directory.
+        let (_, w) = RunDir::create(&dir.path().join("sub"), "job-0002", &spec);
+        assert!(w.expect("reported").contains("spec"));
+        let _ = std::fs::remove_dir_all(&root);
+    }
 }
