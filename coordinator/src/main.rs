@@ -106,6 +106,10 @@ async fn main() -> anyhow::Result<()> {
             limits: args.limits.clone(),
         },
     );
+    // Jobs of an earlier run of this coordinator: unfinished ones resume from their checkpoints,
+    // finished ones keep their results.
+    let resumed = manager.resume_all();
+    tracing::info!(jobs = resumed.len(), "loaded jobs from the run directory");
     let (health, health_service) = tonic_health::server::health_reporter();
     health
         .set_serving::<CoordinatorServer<CoordinatorService>>()
