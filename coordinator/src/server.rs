@@ -7,19 +7,64 @@ use crate::jobs::{is_terminal, JobManager};
 use crate::spec::JobSpec;
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_server::{Coordinator, CoordinatorServer};
+use std::collections::HashMap;
 use std::pin::Pin;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use tokio_stream::Stream;
 use tonic::{Request, Response, Status};
+
+/// Longest accepted `SubmitJobRequest.client_job_id`.
+pub const MAX_CLIENT_JOB_ID_LEN: usize = 128;
+
+/// A job submitted with a client job id: the canonical form of its spec and its job id.
+struct ClientJob {
+    canonical_spec: Vec<u8>,
+    job_id: String,
+}
 
 /// The Coordinator service.
 pub struct CoordinatorService {
     manager: Arc<JobManager>,
+    /// `client_job_id` -> job, for idempotent submission. The lock also makes the quota check
+    /// and the submission one step, so that concurrent submissions cannot overshoot the quota.
+    /// In memory: a restarted coordinator forgets the client ids (its jobs resume under their
+    /// job ids).
+    submissions: Mutex<HashMap<String, ClientJob>>,
+}
+
+/// Checks a client job id: at most [`MAX_CLIENT_JOB_ID_LEN`] bytes of printable ASCII
+/// without spaces (`!`..=`~`). Empty = no idempotency key.
+pub fn check_client_job_id(id: &str) -> Result<(), Status> {
+    if id.len() > MAX_CLIENT_JOB_ID_LEN {
+        return Err(Status::invalid_argument(format!(
+            "client_job_id: must be at most {MAX_CLIENT_JOB_ID_LEN} bytes, got {}",
+            id.len()
+        )));
+    }
+    if let Some((i, c)) = id.char_indices().find(|(_, c)| !c.is_ascii_graphic()) {
+        return Err(Status::invalid_argument(format!(
+            "client_job_id: must be printable ASCII without spaces (`!` to `~`), got {:?} at byte {i}",
+            c
+        )));
+    }
+    Ok(())
 }
 
 impl CoordinatorService {
     pub fn new(manager: Arc<JobManager>) -> Self {
-        Self { manager }
+        Self {
+            manager,
+            submissions: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Jobs that are queued or running.
+    fn active_jobs(&self) -> usize {
+        self.manager
+            .list()
+            .iter()
+            .filter(|j| !is_terminal(pb::JobState::try_from(j.state).unwrap_or_default()))
+            .count()
     }
 
     /// The tonic server with explicit message limits.
@@ -38,7 +83,11 @@ impl Coordinator for CoordinatorService {
         &self,
         req: Request<pb::SubmitJobRequest>,
     ) -> Result<Response<pb::SubmitJobResponse>, Status> {
-        let pb::SubmitJobRequest { spec, .. } = req.into_inner();
+        let pb::SubmitJobRequest {
+            spec,
+            client_job_id,
+        } = req.into_inner();
+        check_client_job_id(&client_job_id)?;
         let spec = spec.ok_or_else(|| {
             Error::InvalidSpec(crate::spec::SpecError {
                 field: "spec".into(),
@@ -46,7 +95,47 @@ impl Coordinator for CoordinatorService {
             })
         })?;
         let spec = JobSpec::try_from(spec).map_err(Error::InvalidSpec)?;
+        // Canonical form for comparing resubmissions: the JSON of the Rust spec (maps are
+        // ordered, defaults filled in), so that the same job sent twice compares equal whatever
+        // the protobuf encoding order.
+        let canonical_spec =
+            serde_json::to_vec(&spec).map_err(|e| Error::Internal(format!("spec to JSON: {e}")))?;
+        let mut submissions = self
+            .submissions
+            .lock()
+            .map_err(|_| Error::Internal("submission lock poisoned".into()))?;
+        if !client_job_id.is_empty() {
+            if let Some(prev) = submissions.get(&client_job_id) {
+                if prev.canonical_spec == canonical_spec {
+                    return Ok(Response::new(pb::SubmitJobResponse {
+                        job_id: prev.job_id.clone(),
+                    }));
+                }
+                return Err(Status::already_exists(format!(
+                    "client_job_id: {client_job_id:?} was already used for job {} with a different spec; \
+                     choose a new client_job_id or resubmit the same spec",
+                    prev.job_id
+                )));
+            }
+        }
+        let cap = self.manager.limits().max_concurrent_jobs as usize;
+        let active = self.active_jobs();
+        if active >= cap {
+            return Err(Status::resource_exhausted(format!(
+                "max_concurrent_jobs: {active} jobs are queued or running, the limit is {cap} \
+                 (--max-concurrent-jobs); wait for one to finish or cancel one"
+            )));
+        }
         let job_id = self.manager.submit(spec)?;
+        if !client_job_id.is_empty() {
+            submissions.insert(
+                client_job_id,
+                ClientJob {
+                    canonical_spec,
+                    job_id: job_id.clone(),
+                },
+            );
+        }
         Ok(Response::new(pb::SubmitJobResponse { job_id }))
     }
 

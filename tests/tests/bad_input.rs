@@ -1,0 +1,603 @@
+//! End-to-end tests of bad input (issue 7, "Bad input"): a real `ascent-coordinator` (and, where
+//! a job must run, real `ascent-worker` processes) on loopback, driven through the generated
+//! gRPC client. Every refusal is checked for its gRPC code and for a message that starts with
+//! the offending field (`field: ...`), and the coordinator keeps serving afterwards: a valid job
+//! submitted after the refusals is accepted, and in
+//! `service_keeps_serving_after_every_refusal` runs to completion on the same workers.
+//!
+//! The caps are the documented defaults of `Limits` (coordinator/src/limits.rs) unless a test
+//! starts the coordinator with a flag. No test depends on timing; each is bounded by a timeout
+//! and its processes are killed on drop.
+
+use ascent_coordinator::spec::{JobSpec, Topology};
+use ascent_e2e::{job, run_job, start_worker, Cluster};
+use ascent_proto::pb;
+use ascent_proto::pb::coordinator_client::CoordinatorClient;
+use std::future::Future;
+use std::time::Duration;
+use tonic::transport::Channel;
+use tonic::Code;
+
+/// Upper bound of every test once the binaries are built (a hang fails instead of blocking CI).
+const TEST_TIMEOUT: Duration = Duration::from_secs(120);
+
+async fn bounded<F: Future<Output = ()>>(f: F) {
+    // Building the binaries (once per test process) is not part of the bound.
+    ascent_e2e::binaries();
+    tokio::time::timeout(TEST_TIMEOUT, f)
+        .await
+        .expect("test did not finish within its time bound");
+}
+
+/// A small valid job: ZDT1 (30 variables), one NSGA-II island of 24, 5 generations.
+fn valid() -> JobSpec {
+    job(r#"
+        name = "bad-input-valid"
+        seed = 42
+        reference_point = [11.0, 11.0]
+        [problem.benchmark]
+        name = "zdt1"
+        [[archipelago.islands]]
+        algorithm = "nsga2"
+        population = 24
+        [stop]
+        generations = 5
+        "#)
+}
+
+/// The same job with two islands on a ring (for the migration cases).
+fn two_island_ring() -> JobSpec {
+    let mut s = valid();
+    s.archipelago.islands.push(s.archipelago.islands[0].clone());
+    s.archipelago.topology = Topology::Ring;
+    s.archipelago.migration.interval = 2;
+    s.archipelago.migration.migrants = 2;
+    s
+}
+
+fn with_bounds(lower: Vec<f64>, upper: Vec<f64>) -> JobSpec {
+    let mut s = valid();
+    s.problem.bounds = Some(ascent_shared::Bounds { lower, upper });
+    s
+}
+
+/// A bad-spec case: its name, the spec, the field its refusal must name, and a fragment of the
+/// expected message.
+struct Case {
+    name: &'static str,
+    spec: pb::JobSpec,
+    field: &'static str,
+    needle: &'static str,
+}
+
+fn case(name: &'static str, s: JobSpec, field: &'static str, needle: &'static str) -> Case {
+    Case {
+        name,
+        spec: pb::JobSpec::from(&s),
+        field,
+        needle,
+    }
+}
+
+/// Every bad job spec of the issue's list, refused with INVALID_ARGUMENT.
+fn spec_cases() -> Vec<Case> {
+    let mut v = Vec::new();
+    let mut s = valid();
+    s.archipelago.islands[0].population = 0;
+    v.push(case(
+        "population_0",
+        s,
+        "archipelago.islands[0].population",
+        "must be >= 8, got 0",
+    ));
+    let mut s = valid();
+    s.archipelago.islands[0].population = 20_000;
+    v.push(case(
+        "population_above_cap",
+        s,
+        "archipelago.islands[0].population",
+        "must be <= 10000 (--max-population), got 20000",
+    ));
+    let mut s = valid();
+    s.archipelago.islands = vec![s.archipelago.islands[0].clone(); 65];
+    v.push(case(
+        "islands_above_cap",
+        s,
+        "archipelago.islands",
+        "must have <= 64 islands (--max-islands), got 65",
+    ));
+    let mut s = valid();
+    s.stop.generations = 1_000_001;
+    v.push(case(
+        "generations_above_cap",
+        s,
+        "stop.generations",
+        "must be <= 1000000 (--max-generations), got 1000001",
+    ));
+    let mut s = valid();
+    s.stop.max_evaluations = 2_000_000_000;
+    v.push(case(
+        "evaluations_above_cap",
+        s,
+        "stop.max_evaluations",
+        "must be <= 1000000000 (--max-evaluations), got 2000000000",
+    ));
+    // No explicit budget: 10,000 x (200,000 + 1) evaluations implied.
+    let mut s = valid();
+    s.archipelago.islands[0].population = 10_000;
+    s.stop.generations = 200_000;
+    v.push(case(
+        "implied_evaluations_above_cap",
+        s,
+        "stop.generations",
+        "the job would make 2000010000 evaluations",
+    ));
+    let mut lower = vec![0.0; 30];
+    lower[2] = f64::NAN;
+    v.push(case(
+        "nan_bound",
+        with_bounds(lower, vec![1.0; 30]),
+        "problem.bounds.lower[2]",
+        "must be finite, got NaN",
+    ));
+    let mut upper = vec![1.0; 30];
+    upper[4] = f64::INFINITY;
+    v.push(case(
+        "infinite_bound",
+        with_bounds(vec![0.0; 30], upper),
+        "problem.bounds.upper[4]",
+        "must be finite, got inf",
+    ));
+    let mut lower = vec![0.0; 30];
+    lower[3] = 2.0;
+    v.push(case(
+        "lower_above_upper",
+        with_bounds(lower, vec![1.0; 30]),
+        "problem.bounds.lower[3]",
+        "must be <= upper[3] = 1, got 2",
+    ));
+    v.push(case(
+        "mismatched_bound_lengths",
+        with_bounds(vec![0.0; 30], vec![1.0; 29]),
+        "problem.bounds.upper",
+        "has 29 entries but problem.bounds.lower has 30",
+    ));
+    v.push(case(
+        "dimension_0",
+        with_bounds(vec![], vec![]),
+        "problem.bounds",
+        "dimension is 0",
+    ));
+    let mut s = valid();
+    s.problem.benchmark.as_mut().expect("benchmark").dim = 1_000_000;
+    v.push(case(
+        "dimension_above_cap",
+        s,
+        "problem.benchmark.dim",
+        "must be <= 10000 (--max-dimension), got 1000000",
+    ));
+    v.push(case(
+        "bounds_above_dimension_cap",
+        with_bounds(vec![0.0; 10_001], vec![1.0; 10_001]),
+        "problem.bounds.lower",
+        "has 10001 entries, must be <= 10000 (--max-dimension)",
+    ));
+    let mut s = two_island_ring();
+    s.archipelago.migration.migrants = 30;
+    v.push(case(
+        "migration_count_above_island_size",
+        s,
+        "archipelago.migration.migrants",
+        "30 is larger than island 0 (population 24)",
+    ));
+    let mut s = two_island_ring();
+    s.archipelago.migration.migrants = 0;
+    s.archipelago.migration.fraction = 1.5;
+    v.push(case(
+        "migration_fraction_above_island_size",
+        s,
+        "archipelago.migration.fraction",
+        "must be in (0, 1], got 1.5",
+    ));
+    let mut s = two_island_ring();
+    s.archipelago.topology = Topology::FreeForm;
+    s.archipelago.edges = vec![ascent_coordinator::archipelago::Edge {
+        source: 0,
+        destination: 5,
+        weight: 1.0,
+    }];
+    v.push(case(
+        "unknown_island_in_topology",
+        s,
+        "archipelago.edges[0].destination",
+        "island 5 does not exist (2 islands)",
+    ));
+    v
+}
+
+fn find_case(name: &str) -> Case {
+    spec_cases()
+        .into_iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no case {name}"))
+}
+
+/// Asserts the code of a refused call and that its message starts with `field: ` and contains
+/// `needle`; returns the message.
+fn assert_refused<T: std::fmt::Debug>(
+    r: Result<T, tonic::Status>,
+    code: Code,
+    field: &str,
+    needle: &str,
+) -> String {
+    let st = r.expect_err("the request was accepted");
+    assert_eq!(st.code(), code, "{st:?}");
+    let msg = st.message().to_string();
+    assert!(
+        msg.starts_with(&format!("{field}: ")),
+        "message does not name `{field}`: {msg}"
+    );
+    assert!(msg.contains(needle), "expected `{needle}` in: {msg}");
+    println!("{field}: {code:?}: {msg}");
+    msg
+}
+
+async fn submit(
+    c: &mut CoordinatorClient<Channel>,
+    spec: pb::JobSpec,
+    client_job_id: &str,
+) -> Result<String, tonic::Status> {
+    c.submit_job(pb::SubmitJobRequest {
+        spec: Some(spec),
+        client_job_id: client_job_id.into(),
+    })
+    .await
+    .map(|r| r.into_inner().job_id)
+}
+
+async fn state(c: &mut CoordinatorClient<Channel>, id: &str) -> pb::JobState {
+    let s = c
+        .get_job(pb::JobId { job_id: id.into() })
+        .await
+        .expect("get job")
+        .into_inner()
+        .summary
+        .expect("summary")
+        .state;
+    pb::JobState::try_from(s).expect("state")
+}
+
+/// Submits the named bad case to a coordinator without workers, checks the refusal, then
+/// checks that a valid job is still accepted.
+async fn run_case(name: &str) {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &[]).await;
+        let mut c = cluster.client().await;
+        let k = find_case(name);
+        assert_refused(
+            submit(&mut c, k.spec, "").await,
+            Code::InvalidArgument,
+            k.field,
+            k.needle,
+        );
+        let id = submit(&mut c, pb::JobSpec::from(&valid()), "")
+            .await
+            .expect("valid job after the refusal");
+        assert!(!id.is_empty());
+    })
+    .await
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn population_0() {
+    run_case("population_0").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn population_above_cap() {
+    run_case("population_above_cap").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn islands_above_cap() {
+    run_case("islands_above_cap").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn generations_above_cap() {
+    run_case("generations_above_cap").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn evaluations_above_cap() {
+    run_case("evaluations_above_cap").await;
+    run_case("implied_evaluations_above_cap").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn nan_or_infinite_bounds() {
+    run_case("nan_bound").await;
+    run_case("infinite_bound").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lower_above_upper() {
+    run_case("lower_above_upper").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn mismatched_bound_lengths() {
+    run_case("mismatched_bound_lengths").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn dimension_0() {
+    run_case("dimension_0").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn dimension_above_cap() {
+    run_case("dimension_above_cap").await;
+    run_case("bounds_above_dimension_cap").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn migration_rate_above_island_size() {
+    run_case("migration_count_above_island_size").await;
+    run_case("migration_fraction_above_island_size").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn unknown_island_in_topology() {
+    run_case("unknown_island_in_topology").await;
+}
+
+/// A caps flag of the coordinator is honoured: `--max-population 100` refuses 101.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn caps_are_configurable_by_flag() {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &["--max-population", "100"]).await;
+        let mut c = cluster.client().await;
+        let mut s = valid();
+        s.archipelago.islands[0].population = 101;
+        assert_refused(
+            submit(&mut c, pb::JobSpec::from(&s), "").await,
+            Code::InvalidArgument,
+            "archipelago.islands[0].population",
+            "must be <= 100 (--max-population), got 101",
+        );
+        s.archipelago.islands[0].population = 100;
+        submit(&mut c, pb::JobSpec::from(&s), "")
+            .await
+            .expect("population at the cap");
+    })
+    .await
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn missing_spec() {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &[]).await;
+        let mut c = cluster.client().await;
+        let r = c
+            .submit_job(pb::SubmitJobRequest::default())
+            .await
+            .map(|r| r.into_inner());
+        assert_refused(r, Code::InvalidArgument, "spec", "is missing");
+    })
+    .await
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_client_job_id() {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &[]).await;
+        let mut c = cluster.client().await;
+        let spec = pb::JobSpec::from(&valid());
+        assert_refused(
+            submit(&mut c, spec.clone(), &"x".repeat(129)).await,
+            Code::InvalidArgument,
+            "client_job_id",
+            "must be at most 128 bytes, got 129",
+        );
+        assert_refused(
+            submit(&mut c, spec.clone(), "run\n1").await,
+            Code::InvalidArgument,
+            "client_job_id",
+            "must be printable ASCII",
+        );
+        submit(&mut c, spec, &"x".repeat(128))
+            .await
+            .expect("128-byte client job id");
+    })
+    .await
+}
+
+/// `--max-concurrent-jobs 1` and no workers: the first job waits (queued/running), the second
+/// is refused with RESOURCE_EXHAUSTED; once the first is cancelled, a job is accepted again.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn concurrent_job_quota() {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &["--max-concurrent-jobs", "1"]).await;
+        let mut c = cluster.client().await;
+        let spec = pb::JobSpec::from(&valid());
+        let first = submit(&mut c, spec.clone(), "").await.expect("first job");
+        assert!(!ascent_coordinator::jobs::is_terminal(
+            state(&mut c, &first).await
+        ));
+        assert_refused(
+            submit(&mut c, spec.clone(), "").await,
+            Code::ResourceExhausted,
+            "max_concurrent_jobs",
+            "1 jobs are queued or running, the limit is 1 (--max-concurrent-jobs)",
+        );
+        // Idempotent resubmission is not a new job: the quota does not refuse it.
+        let keyed = {
+            c.cancel_job(pb::JobId {
+                job_id: first.clone(),
+            })
+            .await
+            .expect("cancel");
+            loop {
+                if ascent_coordinator::jobs::is_terminal(state(&mut c, &first).await) {
+                    break;
+                }
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+            submit(&mut c, spec.clone(), "quota-key")
+                .await
+                .expect("a job after the first was cancelled")
+        };
+        assert_eq!(
+            submit(&mut c, spec.clone(), "quota-key")
+                .await
+                .expect("resubmit"),
+            keyed
+        );
+        assert_refused(
+            submit(&mut c, spec, "").await,
+            Code::ResourceExhausted,
+            "max_concurrent_jobs",
+            "the limit is 1",
+        );
+        // The waiting job runs once a worker joins: the coordinator kept serving.
+        let _worker = start_worker(Some(&cluster.coordinator.url()), 1);
+        let mut stream = c
+            .watch_job(pb::JobId {
+                job_id: keyed.clone(),
+            })
+            .await
+            .expect("watch")
+            .into_inner();
+        while stream.message().await.expect("event").is_some() {}
+        assert_eq!(state(&mut c, &keyed).await, pb::JobState::Succeeded);
+    })
+    .await
+}
+
+/// The same client job id with the same spec returns the existing job; with a different spec it
+/// is refused with ALREADY_EXISTS naming `client_job_id`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn client_job_id_reuse() {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &[]).await;
+        let mut c = cluster.client().await;
+        let spec = pb::JobSpec::from(&valid());
+        let id = submit(&mut c, spec.clone(), "nightly-7")
+            .await
+            .expect("submit");
+        let again = submit(&mut c, spec.clone(), "nightly-7")
+            .await
+            .expect("idempotent resubmit");
+        assert_eq!(again, id, "same key and spec must return the same job");
+        // Exactly one job exists.
+        let n = c
+            .list_jobs(pb::ListJobsRequest {})
+            .await
+            .expect("list")
+            .into_inner()
+            .jobs
+            .len();
+        assert_eq!(n, 1);
+        let mut other = valid();
+        other.seed = 43;
+        let msg = assert_refused(
+            submit(&mut c, pb::JobSpec::from(&other), "nightly-7").await,
+            Code::AlreadyExists,
+            "client_job_id",
+            "with a different spec",
+        );
+        assert!(msg.contains(&id), "{msg}");
+        // A different key is a different job.
+        let third = submit(&mut c, spec, "nightly-8").await.expect("new key");
+        assert_ne!(third, id);
+    })
+    .await
+}
+
+/// Every per-job call with an unknown job id is refused with NOT_FOUND naming the id.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn unknown_job_id() {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &[]).await;
+        let mut c = cluster.client().await;
+        let id = || pb::JobId {
+            job_id: "no-such-job".into(),
+        };
+        let check = |st: tonic::Status| {
+            assert_eq!(st.code(), Code::NotFound, "{st:?}");
+            assert!(
+                st.message().contains("unknown job id `no-such-job`"),
+                "{st:?}"
+            );
+            println!("job_id: NotFound: {}", st.message());
+        };
+        check(c.get_job(id()).await.expect_err("get_job"));
+        check(c.watch_job(id()).await.expect_err("watch_job"));
+        check(c.get_result(id()).await.expect_err("get_result"));
+        check(c.cancel_job(id()).await.expect_err("cancel_job"));
+    })
+    .await
+}
+
+/// All refusals in a row against a coordinator with two workers, then a valid job: it runs to
+/// completion, and the workers served it without a failure.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn service_keeps_serving_after_every_refusal() {
+    bounded(async {
+        let cluster = Cluster::start(2, 1, &["--max-concurrent-jobs", "2"]).await;
+        let mut c = cluster.client().await;
+        for k in spec_cases() {
+            let r = submit(&mut c, k.spec, "").await;
+            assert!(r.is_err(), "case {} was accepted", k.name);
+            assert_refused(r, Code::InvalidArgument, k.field, k.needle);
+        }
+        let spec = valid();
+        let first = submit(&mut c, pb::JobSpec::from(&spec), "keep-serving")
+            .await
+            .expect("keyed job");
+        let mut other = spec.clone();
+        other.seed = 1;
+        assert_refused(
+            submit(&mut c, pb::JobSpec::from(&other), "keep-serving").await,
+            Code::AlreadyExists,
+            "client_job_id",
+            "different spec",
+        );
+        assert!(c
+            .get_job(pb::JobId {
+                job_id: "nope".into()
+            })
+            .await
+            .is_err());
+        let (r, _) = run_job(&mut c, &spec, |_| {}).await;
+        assert_eq!(r.state, pb::JobState::Succeeded as i32, "{}", r.message);
+        assert_eq!(r.evaluations, 24 * 6);
+        let mut stream = c
+            .watch_job(pb::JobId { job_id: first })
+            .await
+            .expect("watch")
+            .into_inner();
+        let mut last = None;
+        while let Some(ev) = stream.message().await.expect("event") {
+            last = Some(ev);
+        }
+        assert_eq!(
+            last.expect("events").state,
+            pb::JobState::Succeeded as i32,
+            "the keyed job"
+        );
+        let ws = c
+            .list_workers(pb::ListWorkersRequest {})
+            .await
+            .expect("workers")
+            .into_inner()
+            .workers;
+        assert_eq!(ws.len(), 2);
+        for w in &ws {
+            assert!(w.healthy, "{w:?}");
+            assert_eq!(w.failures, 0, "{w:?}");
+        }
+    })
+    .await
+}
