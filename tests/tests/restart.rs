@@ -319,7 +319,7 @@ async fn killed_coordinator_resumes_ascent_job_bit_for_bit() {
         population = 16
         [[archipelago.islands]]
         algorithm = "moead"
-        population = 15
+        population = 21
         [archipelago]
         topology = "ring"
         migration = { interval = 2, migrants = 2 }
@@ -341,9 +341,18 @@ async fn checkpoint_of_another_format_version_is_refused() {
     let spec = ring3(200);
     let id = submit(&mut c, &spec).await;
     watch_until(&mut c, &id, |e| e.generation >= 5).await;
+    let path = s.run_dir.join(&id).join("checkpoint.json");
+    // Checkpoints are written in the background: wait (bounded) for the first one.
+    let t0 = Instant::now();
+    while !path.exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no checkpoint written"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
     let addr = s.coordinator.addr.clone();
     s.coordinator.kill();
-    let path = s.run_dir.join(&id).join("checkpoint.json");
     let text = std::fs::read_to_string(&path).expect("checkpoint written");
     let mut v: serde_json::Value = serde_json::from_str(&text).expect("checkpoint is JSON");
     let version = v["format_version"].as_u64().expect("format_version");
