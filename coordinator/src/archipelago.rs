@@ -722,7 +722,9 @@ pub fn shrink_centre(
     islands: &[IslandRun],
     prev_exprs: &[ObjectiveExpr],
 ) -> Option<(usize, Vec<f64>, Vec<f64>, bool)> {
-    let mut best: Option<(usize, Vec<f64>, Vec<f64>, bool, Vec<f64>)> = None;
+    // (island, x, raw, feasible, previous-stage fitness)
+    type Candidate = (usize, Vec<f64>, Vec<f64>, bool, Vec<f64>);
+    let mut best: Option<Candidate> = None;
     for (i, isl) in islands.iter().enumerate() {
         for ind in isl.algo.population().iter().chain(isl.algo.archive()) {
             let Some((raw, feasible)) = isl.lookup(&ind.x) else {

@@ -207,6 +207,9 @@ pub trait Algorithm: Send {
     fn restart_within(&mut self, bounds: Bounds, centre: Individual) -> Result<(), AlgoError>;
 }
 
+/// A restarted population and its refill queue (slot, fresh decision vector).
+pub(crate) type RestartPlan = (Vec<Individual>, Vec<(usize, Vec<f64>)>);
+
 /// Checks the arguments of [`Algorithm::restart_within`] and builds the new population (slot
 /// 0 the centre, the others copies of it) and the refill queue (fresh vectors for slots
 /// `1..pop_size` from `rng`).
@@ -218,7 +221,7 @@ pub(crate) fn restart_plan(
     n_obj: usize,
     pop_size: usize,
     rng: &mut ChaCha8Rng,
-) -> Result<(Vec<Individual>, Vec<(usize, Vec<f64>)>), AlgoError> {
+) -> Result<RestartPlan, AlgoError> {
     if busy {
         return Err(AlgoError::Busy("restart_within"));
     }
