@@ -32,6 +32,23 @@ fn bench_x() -> Vec<f64> {
     serde_json::from_str(BENCH_X_JSON).expect("bench_x.json is a JSON array of numbers")
 }
 
+/// On-CPU time of this thread (Linux schedstat), ns: less sensitive to other processes on a
+/// loaded machine than the wall time.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 fn bench(n: usize) {
     let problem = AscentProblem::new(AscentConfig::default()).expect("standard problem");
     let x = bench_x();
@@ -45,21 +62,21 @@ fn bench(n: usize) {
         })
         .unwrap_or(0);
     let mut times_ms = Vec::with_capacity(n);
+    let mut cpu_ms = Vec::with_capacity(n);
     let total = Instant::now();
     let mut last = None;
     for _ in 0..n {
+        let c0 = thread_cpu_ns();
         let t = Instant::now();
         let ev = problem.evaluate(&x).expect("bench vector evaluates");
         times_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        if let (Some(a), Some(b)) = (c0, thread_cpu_ns()) {
+            cpu_ms.push(b.saturating_sub(a) as f64 / 1e6);
+        }
         last = Some(ev);
     }
     let total_s = total.elapsed().as_secs_f64();
-    times_ms.sort_by(f64::total_cmp);
-    let median = if n % 2 == 1 {
-        times_ms[n / 2]
-    } else {
-        0.5 * (times_ms[n / 2 - 1] + times_ms[n / 2])
-    };
+    let median_ms = median(&mut times_ms);
     if let Some(ev) = last {
         let r = ev.raw_objectives();
         println!(
@@ -69,7 +86,14 @@ fn bench(n: usize) {
     }
     println!("rk4 steps per trajectory: {steps}");
     println!("trajectories: {n}, total {total_s:.3} s");
-    println!("median ms per trajectory: {median:.3}");
+    println!("median ms per trajectory: {median_ms:.3}");
+    if !cpu_ms.is_empty() {
+        let c = median(&mut cpu_ms);
+        println!(
+            "median thread-CPU ms per trajectory: {c:.3} ({:.1} evaluations per CPU-second)",
+            1e3 / c
+        );
+    }
     println!("evaluations per second: {:.2}", n as f64 / total_s);
 }
 

@@ -513,6 +513,8 @@ where
 #[derive(Debug, Clone)]
 pub struct TrackAccumulator<'a> {
     spec: &'a ObjectiveSpec,
+    /// `spec.e_final_j_kg()`, computed once.
+    e_final_j_kg: f64,
     first: Option<TrackPoint>,
     prev: Option<TrackPoint>,
     prev_e_hat: f64,
@@ -535,6 +537,7 @@ impl<'a> TrackAccumulator<'a> {
     pub fn new(spec: &'a ObjectiveSpec) -> Self {
         Self {
             spec,
+            e_final_j_kg: spec.e_final_j_kg(),
             first: None,
             prev: None,
             prev_e_hat: 0.0,
@@ -560,7 +563,8 @@ impl<'a> TrackAccumulator<'a> {
             return;
         }
         let lim = self.spec.limits;
-        let e_hat = self.spec.e_hat(p.alt_m, p.vel_m_s);
+        // `spec.e_hat` with the final energy computed once (same expression, same bits).
+        let e_hat = (G0_M_S2 * p.alt_m + 0.5 * p.vel_m_s * p.vel_m_s) / self.e_final_j_kg;
         self.mq = self.mq.max(p.q_pa);
         self.mqd = self.mqd.max(p.qdot_w_m2);
         self.mna = self.mna.max(p.n_a_g);
@@ -742,8 +746,14 @@ pub struct ObjectiveExpr {
 
 impl ObjectiveExpr {
     /// Parses `term (('+'|'-') term)*` with `term = [number '*'] name`; a leading sign is allowed.
-    /// An unknown name is an error naming it.
+    /// An unknown name is an error naming it. Names are those of [`RAW_NAMES`].
     pub fn parse(s: &str) -> Result<Self, ObjectiveError> {
+        Self::parse_with(s, RAW_NAMES)
+    }
+
+    /// [`parse`](Self::parse) over another list of raw names (e.g. a benchmark problem's
+    /// `f1, f2, ...`): the term indices are positions in `names`, the first match wins.
+    pub fn parse_with<N: AsRef<str>>(s: &str, names: &[N]) -> Result<Self, ObjectiveError> {
         let text: String = s.split_whitespace().collect();
         let malformed = |reason: &str| ObjectiveError::Malformed {
             expr: s.to_string(),
@@ -797,11 +807,18 @@ impl ObjectiveExpr {
                 }
                 None => (1.0, term.as_str()),
             };
-            let idx = raw_index(name).ok_or_else(|| ObjectiveError::UnknownName {
-                name: name.to_string(),
-                expr: s.to_string(),
-                known: RAW_NAMES.join(", "),
-            })?;
+            let idx = names
+                .iter()
+                .position(|n| n.as_ref() == name)
+                .ok_or_else(|| ObjectiveError::UnknownName {
+                    name: name.to_string(),
+                    expr: s.to_string(),
+                    known: names
+                        .iter()
+                        .map(AsRef::as_ref)
+                        .collect::<Vec<&str>>()
+                        .join(", "),
+                })?;
             terms.push((sign * coef, idx));
         }
         Ok(Self {
@@ -813,6 +830,12 @@ impl ObjectiveExpr {
     /// The expression as written.
     pub fn text(&self) -> &str {
         &self.text
+    }
+
+    /// The terms `(coefficient, index into the names)`, in the order written; a `-` sign is
+    /// folded into the coefficient.
+    pub fn terms(&self) -> &[(f64, usize)] {
+        &self.terms
     }
 
     /// Value of the expression on a raw vector (indexed by [`RAW_NAMES`]). Missing or non-finite
@@ -1249,6 +1272,14 @@ mod tests {
             ObjectiveExpr::parse("f7").unwrap().compose(&[]),
             PENALTY_CAP
         );
+        // Another name list (a benchmark problem's objectives), owned or borrowed names.
+        let names: Vec<String> = ["f1", "f2", "f3"].iter().map(|s| s.to_string()).collect();
+        let e = ObjectiveExpr::parse_with("f3 - 2*f1", &names).unwrap();
+        assert_eq!(e.terms(), &[(1.0, 2), (-2.0, 0)]);
+        assert_eq!(e.compose(&[1.0, 10.0, 100.0]), 98.0);
+        let e = ObjectiveExpr::parse_with("f1+c_E", &["f1", "f2"]).unwrap_err();
+        assert!(matches!(&e, ObjectiveError::UnknownName { name, known, .. }
+            if name == "c_E" && known == "f1, f2"));
         let set = ObjectiveSet::parse(&["f1", "f2", "f4"]).unwrap();
         assert_eq!(set.compose(&raw), vec![i("f1"), i("f2"), i("f4")]);
         assert!(ObjectiveSet::parse::<&str>(&[]).is_err());

@@ -663,10 +663,12 @@ impl Simulator {
                 sph.lon_rad = full.lon_rad;
                 sph.lat_rad = full.lat_rad;
             }
-            // Density, speed of sound and scale height (no pressure or temperature: the same
-            // bits as `Us76::sample` for these fields, one `exp` fewer).
-            let (rho_y, sound_y, scale_height_y) =
-                self.atmosphere.density_sound_and_scale_height(kin_y.alt_m);
+            let atm = self.atmosphere.sample(kin_y.alt_m);
+            let (rho_y, sound_y, scale_height_y) = (
+                atm.density_kg_m3,
+                atm.speed_of_sound_m_s,
+                atm.density_scale_height_m,
+            );
             let needs_forces = guidance.needs_forces() || flags.on_ground || last_sample.is_none();
             let (forces, n_a_g, thrust_max_n, gravity_m_s2, q_pa, mach, qdot_w_m2, radius_m) =
                 if needs_forces {
@@ -753,15 +755,18 @@ impl Simulator {
                 return self.finish_failed(traj, y, held, flags, stop, last_sample, reason);
             }
             // The previous step's elevon starts the trim's Newton refinement.
-            let (held_new, engine_y) = self.trim_at(
+            let (guess, hint) = (held.elevon_deg, held.engine_hint);
+            let mut engine_y = (0.0, 0.0);
+            // Built in place (no copy of the held controls).
+            held = self.trim_at(
                 &y,
                 &kin_y,
                 (rho_y, sound_y),
                 &cmd,
-                held.elevon_deg,
-                held.engine_hint,
+                guess,
+                hint,
+                &mut engine_y,
             );
-            held = held_new;
             if !(held.elevon_deg.is_finite()
                 && held.eps_t_rad.is_finite()
                 && held.phi.is_finite()
@@ -770,7 +775,7 @@ impl Simulator {
                 let reason = format!("trim is not finite at t = {:.3} s", y.t_s);
                 return self.finish_failed(traj, y, held, flags, stop, last_sample, reason);
             }
-            let k1 = self.eval_at(
+            let mut k1 = self.eval_at(
                 &y,
                 kin_y,
                 (rho_y, sound_y),
@@ -795,17 +800,17 @@ impl Simulator {
             last_sample = Some(sample);
 
             // ---- integration over the guidance step ----
-            let mut k1_opt = Some(k1);
-            for _ in 0..n_sub {
+            // The first sub-step starts from the guidance step's evaluation `k1`, the others
+            // from a fresh one (no Option around the large `Eval`: no copies).
+            for sub in 0..n_sub {
                 let remaining = t_end - y.t_s;
                 if remaining <= 1e-12 {
                     return self.finish(traj, y, held, flags, stop, StopReason::TimeLimit, true);
                 }
                 let h = h_sub.min(remaining);
-                let k1 = match k1_opt.take() {
-                    Some(k) => k,
-                    None => self.eval(&y, &mut held, flags.on_ground),
-                };
+                if sub > 0 {
+                    k1 = self.eval(&y, &mut held, flags.on_ground);
+                }
                 let y_new = self.rk4(&y, &k1, &mut held, flags.on_ground, h);
                 traj.n_rk4_steps += 1;
                 if !y_new.is_finite() {
@@ -973,10 +978,12 @@ impl Simulator {
     fn trim(&self, y: &State, cmd: &GuidanceCommand) -> Held {
         let kin = Kinematics::of(y);
         let atm = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
-        self.trim_at(y, &kin, atm, cmd, f64::NAN, 0).0
+        self.trim_at(y, &kin, atm, cmd, f64::NAN, 0, &mut (0.0, 0.0))
     }
 
-    /// [`trim`](Self::trim) with the kinematics and atmosphere of `y` already evaluated.
+    /// [`trim`](Self::trim) with the kinematics and atmosphere of `y` already evaluated; the
+    /// thrust and fuel flow at `y` go to `engine_out` (reused by the first RK4 stage).
+    #[allow(clippy::too_many_arguments)]
     fn trim_at(
         &self,
         y: &State,
@@ -985,7 +992,8 @@ impl Simulator {
         cmd: &GuidanceCommand,
         elevon_guess_deg: f64,
         mut engine_hint: usize,
-    ) -> (Held, (f64, f64)) {
+        engine_out: &mut (f64, f64),
+    ) -> Held {
         let v = kin.vel_m_s;
         let mach = v / sound_m_s;
         let q = 0.5 * rho * v * v;
@@ -1037,29 +1045,27 @@ impl Simulator {
         } else {
             (cmd.alpha_rad - eps).sin_cos()
         };
-        (
-            Held {
-                alpha_rad: cmd.alpha_rad,
-                elevon_deg: tr.elevon_deg,
-                eps_t_rad: eps,
-                phi,
-                throttle_factor: factor,
-                residual_moment_nm: tr.residual_moment_nm,
-                sin_ae,
-                cos_ae,
-                sin_a,
-                cos_a,
-                // cos(+-0) = 1 exactly: no call without TVC (same bits).
-                cos_e: if eps == 0.0 { 1.0 } else { eps.cos() },
-                lift_drag: self
-                    .vehicle
-                    .aero
-                    .hold_lift_drag_lazy(cmd.alpha_rad.to_degrees(), tr.elevon_deg),
-                phi_seg,
-                engine_hint,
-            },
-            (thrust, mdot),
-        )
+        *engine_out = (thrust, mdot);
+        Held {
+            alpha_rad: cmd.alpha_rad,
+            elevon_deg: tr.elevon_deg,
+            eps_t_rad: eps,
+            phi,
+            throttle_factor: factor,
+            residual_moment_nm: tr.residual_moment_nm,
+            sin_ae,
+            cos_ae,
+            sin_a,
+            cos_a,
+            // cos(+-0) = 1 exactly: no call without TVC (same bits).
+            cos_e: if eps == 0.0 { 1.0 } else { eps.cos() },
+            lift_drag: self
+                .vehicle
+                .aero
+                .hold_lift_drag_lazy(cmd.alpha_rad.to_degrees(), tr.elevon_deg),
+            phi_seg,
+            engine_hint,
+        }
     }
 
     /// Derivative and flight quantities at `y` under held controls.

@@ -590,27 +590,6 @@ impl Us76 {
         (ln_rho.exp(), (GAMMA * (ln_p - ln_rho).exp()).sqrt())
     }
 
-    /// Density (kg/m^3), speed of sound (m/s) and density scale height (m) at `alt_m`: the same
-    /// values as those fields of [`Us76::sample`] (same bits), without the pressure and the
-    /// temperature (the guidance step needs only these three: one `exp` fewer).
-    #[inline]
-    pub fn density_sound_and_scale_height(&self, alt_m: f64) -> (f64, f64, f64) {
-        let (iv, t) = self.interval(alt_m);
-        let ln_rho = cubic(&iv.ln_rho, t);
-        let ln_p = cubic(&iv.ln_p, t);
-        let dln_rho = cubic_deriv(&iv.ln_rho, t);
-        let scale_height = if dln_rho < -1e-12 {
-            -1.0 / dln_rho
-        } else {
-            1e12
-        };
-        (
-            ln_rho.exp(),
-            (GAMMA * (ln_p - ln_rho).exp()).sqrt(),
-            scale_height,
-        )
-    }
-
     /// Atmospheric state at geometric altitude `alt_m` (clamped to [-5 km, 1000 km]).
     #[inline]
     pub fn sample(&self, alt_m: f64) -> AtmosphereSample {

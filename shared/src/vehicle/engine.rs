@@ -241,12 +241,24 @@ impl Engine {
     /// Factor multiplying the coefficients: q V^n (0 for degenerate input).
     #[inline(always)]
     fn flow_factor(&self, vel_m_s: f64, q_pa: f64) -> f64 {
-        if !(q_pa.is_finite() && vel_m_s.is_finite() && q_pa > 0.0 && vel_m_s > 0.0) {
+        // Finite and positive (NaN fails every comparison).
+        if !(q_pa > 0.0 && vel_m_s > 0.0 && q_pa < f64::INFINITY && vel_m_s < f64::INFINITY) {
             return 0.0;
         }
         match self.velocity_exponent {
             -1 => q_pa / vel_m_s,
             _ => q_pa,
+        }
+    }
+
+    /// Mach clamped to the node range (NaN -> the first node).
+    #[inline(always)]
+    fn clamp_mach(&self, mach: f64) -> f64 {
+        let nodes = &self.mach;
+        if mach.is_nan() {
+            nodes[0]
+        } else {
+            mach.clamp(nodes[0], nodes[nodes.len() - 1])
         }
     }
 
@@ -256,11 +268,7 @@ impl Engine {
     fn locate_mach(&self, mach: f64) -> (usize, f64) {
         let nodes = &self.mach;
         let n = nodes.len();
-        let x = if mach.is_nan() {
-            nodes[0]
-        } else {
-            mach.clamp(nodes[0], nodes[n - 1])
-        };
+        let x = self.clamp_mach(mach);
         // `as u32` saturates (cheaper than `as usize`, same index after the `min`); the bucket
         // start is at or above its lut node.
         let b =
@@ -273,19 +281,15 @@ impl Engine {
     }
 
     /// [`locate_mach`](Self::locate_mach) trying the cell `*hint` first (updated to the cell
-    /// found): the same cell, so the same bits (the cell is unique: nodes[i] <= x <
-    /// nodes[i + 1], or the last cell at the top node).
+    /// found; any value, e.g. `usize::MAX`, is a valid start): the same cell, so the same bits
+    /// (the cell is unique: nodes[i] <= x < nodes[i + 1], or the last cell at the top node).
     #[inline(always)]
     fn locate_mach_from(&self, mach: f64, hint: &mut usize) -> (usize, f64) {
         let nodes = &self.mach;
         let n = nodes.len();
-        let x = if mach.is_nan() {
-            nodes[0]
-        } else {
-            mach.clamp(nodes[0], nodes[n - 1])
-        };
+        let x = self.clamp_mach(mach);
         let h = *hint;
-        if h + 1 < n && nodes[h] <= x && (x < nodes[h + 1] || h + 2 == n) {
+        if h < n - 1 && nodes[h] <= x && (x < nodes[h + 1] || h + 2 == n) {
             return (h, (x - nodes[h]) * self.mach_inv_width[h]);
         }
         let found = self.locate_mach(mach);
@@ -332,6 +336,20 @@ impl Engine {
     /// Thrust and fuel-flow coefficients (before the q V^n factor) at (Mach, q) on segment `seg`.
     #[inline(always)]
     fn coefficients(&self, mach: f64, q_pa: f64, seg: PhiSegment) -> (f64, f64) {
+        let mut no_hint = usize::MAX;
+        self.coefficients_from(mach, q_pa, seg, &mut no_hint)
+    }
+
+    /// [`coefficients`](Self::coefficients) with the Mach cell searched from `*mach_hint`
+    /// ([`locate_mach_from`](Self::locate_mach_from)).
+    #[inline(always)]
+    fn coefficients_from(
+        &self,
+        mach: f64,
+        q_pa: f64,
+        seg: PhiSegment,
+        mach_hint: &mut usize,
+    ) -> (f64, f64) {
         let PhiSegment { k, u } = seg;
         let (mut kt, mut kf) = (0.0, 0.0);
         let mut add = |base: usize, w: f64| {
@@ -341,7 +359,7 @@ impl Engine {
         };
         if self.q_independent || self.q_pa.len() < 2 {
             let np = self.phi.len();
-            let (im, fm) = self.locate_mach(mach);
+            let (im, fm) = self.locate_mach_from(mach, mach_hint);
             add(im * np, 1.0 - fm);
             add((im + 1) * np, fm);
         } else {
@@ -353,8 +371,8 @@ impl Engine {
     }
 
     /// [`thrust_and_fuel_flow`](Self::thrust_and_fuel_flow) with the Mach cell searched from
-    /// `*mach_hint` (updated; start with any value, e.g. 0): the same bits, and no table lookup
-    /// while the Mach number stays in one cell (the propagator's RK4 stages).
+    /// `*mach_hint` (updated; start with any value, e.g. `usize::MAX`): the same bits, and no
+    /// table lookup while the Mach number stays in one cell (the propagator's RK4 stages).
     #[inline(always)]
     pub fn thrust_and_fuel_flow_from(
         &self,
@@ -368,22 +386,7 @@ impl Engine {
             return (0.0, 0.0);
         };
         let factor = self.flow_factor(vel_m_s, q_pa);
-        let (kt, kf) = if self.q_independent || self.q_pa.len() < 2 {
-            let PhiSegment { k, u } = seg;
-            let (mut kt, mut kf) = (0.0, 0.0);
-            let mut add = |base: usize, w: f64| {
-                let ([t0, f0], [t1, f1]) = (self.tf[base + k], self.tf[base + k + 1]);
-                kt += w * (t0 + u * (t1 - t0));
-                kf += w * (f0 + u * (f1 - f0));
-            };
-            let np = self.phi.len();
-            let (im, fm) = self.locate_mach_from(mach, mach_hint);
-            add(im * np, 1.0 - fm);
-            add((im + 1) * np, fm);
-            (kt, kf)
-        } else {
-            self.coefficients(mach, q_pa, seg)
-        };
+        let (kt, kf) = self.coefficients_from(mach, q_pa, seg, mach_hint);
         ((kt * factor).max(0.0), (kf * factor).max(0.0))
     }
 
@@ -397,12 +400,8 @@ impl Engine {
         q_pa: f64,
         seg: Option<PhiSegment>,
     ) -> (f64, f64) {
-        let Some(seg) = seg else {
-            return (0.0, 0.0);
-        };
-        let factor = self.flow_factor(vel_m_s, q_pa);
-        let (kt, kf) = self.coefficients(mach, q_pa, seg);
-        ((kt * factor).max(0.0), (kf * factor).max(0.0))
+        let mut no_hint = usize::MAX;
+        self.thrust_and_fuel_flow_from(mach, vel_m_s, q_pa, seg, &mut no_hint)
     }
 
     /// Thrust, fuel flow and effective Isp at (Mach, airspeed m/s, dynamic pressure Pa, phi).

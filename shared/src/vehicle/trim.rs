@@ -299,12 +299,12 @@ impl Vehicle {
         } else {
             0.0
         };
-        let q = if input.q_pa > 0.0 && input.q_pa.is_finite() {
+        let q = if input.q_pa > 0.0 && input.q_pa < f64::INFINITY {
             input.q_pa
         } else {
             0.0
         };
-        let thrust = if input.thrust_n > 0.0 && input.thrust_n.is_finite() {
+        let thrust = if input.thrust_n > 0.0 && input.thrust_n < f64::INFINITY {
             input.thrust_n
         } else {
             0.0
