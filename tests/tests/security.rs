@@ -197,12 +197,8 @@ async fn client_token_on_register_worker_is_permission_denied() {
     assert!(ws.is_empty(), "nothing registered: {ws:?}");
 }
 
-// Needs coordinator/src/dispatch.rs to send the worker token on EvaluateBatch (make_client
-// wrapping its channel with `ascent_coordinator::auth::outbound_worker`, see
-// /work/notes/need-sec.md). Without it the job fails with "UNAUTHENTICATED: missing
-// `authorization: Bearer <token>` header: ascent.v1.Evaluator/EvaluateBatch needs the worker
-// token".
-#[ignore = "needs the dispatch.rs change of need-sec.md (worker token on EvaluateBatch)"]
+// The coordinator sends the worker token on EvaluateBatch (dispatch.rs make_client wraps its
+// channel with `ascent_coordinator::auth::outbound_worker`).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn token_cluster_runs_zdt1_end_to_end() {
     let dir = Dir::new("sec-cluster");
