@@ -136,7 +136,9 @@ async fn main() -> anyhow::Result<()> {
         let haddr = hl.local_addr()?;
         tracing::info!(addr = %haddr, "plaintext health listening");
         if args.print_address {
-            println!("health on {haddr}");
+            // A reader that stopped after `listening on` must not make this write fail.
+            use std::io::Write;
+            let _ = writeln!(std::io::stdout(), "health on {haddr}");
         }
         let hs = health_service.clone();
         let t = transport.clone();
