@@ -195,12 +195,15 @@ def job_from_dict(
     t = _check_keys(
         "",
         job,
-        {"name", "seed", "reference_point", "problem", "archipelago", "stages", "stop"},
+        {"name", "seed", "reference_point", "problem", "archipelago", "stages", "stop", "on_poison"},
     )
     spec = pb.JobSpec()
     spec.name = _str("name", t.get("name", ""))
     spec.seed = _uint("seed", t.get("seed", 0), 64)
     spec.reference_point.extend(_floats("reference_point", t.get("reference_point", [])))
+    on_poison = _str("on_poison", t.get("on_poison", "worst"))
+    # The coordinator encodes its default ("worst") as the empty string.
+    spec.on_poison = "" if on_poison == "worst" else on_poison
     if "problem" not in t:
         raise JobSpecError("problem", "is missing")
     spec.problem.CopyFrom(_problem("problem", t["problem"]))
@@ -253,13 +256,19 @@ def job_from_dict(
     if not isinstance(stages, list):
         raise JobSpecError("stages", "must be an array of tables")
     for i, st in enumerate(stages):
-        st = _check_keys(f"stages[{i}]", st, {"start_generation", "objectives"})
+        st = _check_keys(
+            f"stages[{i}]",
+            st,
+            {"start_generation", "objectives", "shrink_bounds", "shrink_mode"},
+        )
         s = spec.stages.add()
         s.start_generation = _uint(f"stages[{i}].start_generation", st.get("start_generation", 0))
         objs = st.get("objectives")
         if not isinstance(objs, list):
             raise JobSpecError(f"stages[{i}].objectives", "is missing or not an array")
         s.objectives.extend(_str(f"stages[{i}].objectives[{j}]", o) for j, o in enumerate(objs))
+        s.shrink_bounds = _float(f"stages[{i}].shrink_bounds", st.get("shrink_bounds", 0.0))
+        s.shrink_mode = _str(f"stages[{i}].shrink_mode", st.get("shrink_mode", ""))
     if "stop" not in t:
         raise JobSpecError("stop", "is missing (stop.generations is required)")
     stop = _check_keys("stop", t["stop"], {"generations", "max_evaluations", "max_wall_time_s"})

@@ -195,6 +195,7 @@ def test_cancel_ends_the_job_cancelled(client):
     sorted(
         p.relative_to(REPO / "examples" / "jobs").as_posix()
         for p in (REPO / "examples" / "jobs").rglob("*.toml")
+        if p.name != "catalogue.toml"  # the thesis catalogue's index, not a job
     ),
 )
 def test_example_job_files_convert_as_the_coordinator_reads_them(client, job_file):

@@ -73,6 +73,7 @@ def test_coordinator_reflection_lists_and_resolves_the_api(cluster):
             "stop",
             "seed",
             "reference_point",
+            "on_poison",
         }
 
         # A call built from reflected descriptors only.
