@@ -664,7 +664,7 @@ fn f_columns(group: &str, cases: &[&Case]) -> Vec<&'static str> {
     if group.contains("constraint") || wants("f3") {
         cols.push("f3");
     }
-    if wants("f4") || group.contains("approach") {
+    if wants("f4") || group.contains("approach") || group.contains("phase") {
         cols.push("f4");
     }
     if wants("f5") {
@@ -871,7 +871,7 @@ pub fn thin(samples: &[Sample], n: usize) -> Vec<Sample> {
     }
     let step = (samples.len() - 1) as f64 / (n - 1) as f64;
     (0..n)
-        .map(|k| samples[((k as f64 * step).round() as usize).min(samples.len() - 1)].clone())
+        .map(|k| samples[((k as f64 * step).round() as usize).min(samples.len() - 1)])
         .collect()
 }
 
@@ -971,7 +971,7 @@ pub fn best_run(runs: &[RunView]) -> Option<usize> {
 
 /// Cases shown with the final-state tables and trajectory figures: every case whose group
 /// names a flight phase, plus the thesis's trajectory case (TVC-S2) when run.
-fn phase_cases<'c>(cat: &'c Catalogue) -> Vec<&'c Case> {
+fn phase_cases(cat: &Catalogue) -> Vec<&Case> {
     cat.cases
         .iter()
         .filter(|c| {

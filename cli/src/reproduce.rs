@@ -16,6 +16,7 @@
 //! case and seed, or leave a started coordinator or worker running when it returns.
 
 use anyhow::{anyhow, bail, Context, Result};
+use ascent_coordinator::auth::AuthChannel as Channel;
 use ascent_coordinator::rundir::state_name;
 use ascent_coordinator::spec::{self, JobSpec};
 use ascent_proto::pb;
@@ -27,7 +28,6 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use tonic::transport::Channel;
 
 /// The thesis's three seeds (section 7.1).
 pub const THESIS_SEEDS: [u64; 3] = [3176319168, 3747925739, 1501949093];
@@ -82,6 +82,11 @@ pub struct ReproduceArgs {
     /// Coordinator URL; without it a local coordinator and two workers are started.
     #[arg(long, env = "ASCENT_COORDINATOR")]
     coordinator: Option<String>,
+    /// With --coordinator: file holding the client token (sent as `authorization: Bearer`);
+    /// or the token itself in ASCENT_TOKEN (or ASCENT_CLIENT_TOKEN). The local coordinator
+    /// started without --coordinator runs on loopback without tokens.
+    #[arg(long, value_name = "PATH", env = "ASCENT_TOKEN_FILE")]
+    token_file: Option<PathBuf>,
     /// Output directory: runs/ (stored results), figures/, REPORT.md.
     #[arg(long)]
     out: PathBuf,
@@ -674,7 +679,10 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
         .context("cannot start the async runtime")
 }
 
-async fn connect(url: &str) -> Result<CoordinatorClient<Channel>> {
+async fn connect(
+    url: &str,
+    token: Option<&ascent_coordinator::auth::Token>,
+) -> Result<CoordinatorClient<Channel>> {
     let url = ascent_coordinator::dispatch::normalise_address(url);
     let ch = tonic::transport::Endpoint::from_shared(url.clone())
         .with_context(|| format!("bad coordinator URL `{url}`"))?
@@ -682,7 +690,7 @@ async fn connect(url: &str) -> Result<CoordinatorClient<Channel>> {
         .connect()
         .await
         .with_context(|| format!("cannot reach the coordinator at {url}"))?;
-    Ok(CoordinatorClient::new(ch)
+    Ok(CoordinatorClient::new(Channel::new(ch, token))
         .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
         .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES))
 }
@@ -722,6 +730,12 @@ fn spawn_with_address(bin: &Path, args: &[String], name: &str) -> Result<(ChildG
             "RUST_LOG",
             std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
         )
+        // Loopback without tokens: tokens meant for another cluster in this shell's
+        // environment must not switch authentication on in these processes.
+        .env_remove("ASCENT_CLIENT_TOKEN")
+        .env_remove("ASCENT_CLIENT_TOKEN_FILE")
+        .env_remove("ASCENT_WORKER_TOKEN")
+        .env_remove("ASCENT_WORKER_TOKEN_FILE")
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -974,11 +988,19 @@ fn run_jobs(
     out: &Path,
     jobs: &[&PlannedJob],
     coordinator: Option<&str>,
+    token_file: Option<&Path>,
     worker_threads: usize,
 ) -> Result<usize> {
     if jobs.is_empty() {
         return Ok(0);
     }
+    let token = match coordinator {
+        Some(_) => match ascent_coordinator::auth::load_token(token_file, "ASCENT_TOKEN")? {
+            Some(t) => Some(t),
+            None => ascent_coordinator::auth::load_token(None, "ASCENT_CLIENT_TOKEN")?,
+        },
+        None => None,
+    };
     let local = match coordinator {
         Some(_) => None,
         None => Some(start_local(worker_threads)?),
@@ -994,7 +1016,7 @@ fn run_jobs(
     };
     let rt = runtime()?;
     let result = rt.block_on(async {
-        let mut c = connect(&url).await?;
+        let mut c = connect(&url, token.as_ref()).await?;
         let n_workers = wait_workers(&mut c, if local.is_some() { 2 } else { 1 }).await;
         if n_workers == 0 {
             bail!("the coordinator at {url} has no healthy worker");
@@ -1003,6 +1025,17 @@ fn run_jobs(
         let mut done = 0;
         let mut failed = Vec::new();
         for (k, job) in jobs.iter().enumerate() {
+            // Another invocation on the same DIR may have stored it meanwhile.
+            if plan_for(out, job)? == Plan::Reuse {
+                progress.end_job(format!(
+                    "[{}/{}] {} seed {}: stored meanwhile, reused",
+                    k + 1,
+                    jobs.len(),
+                    job.case,
+                    job.seed
+                ));
+                continue;
+            }
             progress.start_job(k, job);
             let load_start = load_average();
             let r = match run_one(&mut c, job, &mut progress).await {
@@ -1107,13 +1140,22 @@ pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
             runs_dir(&a.out).display(),
             to_run.len()
         );
-        match run_jobs(&a.out, &to_run, a.coordinator.as_deref(), a.worker_threads) {
+        match run_jobs(
+            &a.out,
+            &to_run,
+            a.coordinator.as_deref(),
+            a.token_file.as_deref(),
+            a.worker_threads,
+        ) {
             Ok(n) => ran = n,
             Err(e) => run_err = Some(e),
         }
     }
     let meta = crate::report::ReportMeta {
-        command: std::env::args().collect::<Vec<_>>().join(" "),
+        command: std::iter::once("ascent".to_string())
+            .chain(std::env::args().skip(1))
+            .collect::<Vec<_>>()
+            .join(" "),
         selection: sel.clone(),
         planned: planned
             .iter()
