@@ -86,7 +86,8 @@ if [[ "$what" == all || "$what" == fairness ]]; then
   echo
   echo "## (a) 20 jobs at once, 2 workers"
   start_cluster fairness
-  "$bin/ascent-load" fairness --coordinator "http://127.0.0.1:$port" --jobs 20 --pid "$coord_pid"
+  "$bin/ascent-load" fairness --coordinator "http://127.0.0.1:$port" --jobs 20 --pid "$coord_pid" ||
+    echo "fairness scenario failed (exit $?)"
   stop_cluster
 fi
 if [[ "$what" == all || "$what" == watchers ]]; then
@@ -97,7 +98,7 @@ if [[ "$what" == all || "$what" == watchers ]]; then
       start_cluster "watch-$prob-$conns"
       "$bin/ascent-load" watchers --coordinator "http://127.0.0.1:$port" --clients "$clients" \
         --poll-interval-s "$poll" --window-s "$window" --connections "$conns" --problem "$prob" \
-        --pid "$coord_pid"
+        --pid "$coord_pid" || echo "watchers scenario failed (exit $?)"
       stop_cluster
     done
   done

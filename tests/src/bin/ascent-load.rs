@@ -400,7 +400,10 @@ async fn eval_rate(c: &mut Client, id: &str, window_s: f64) -> Result<f64, Strin
         tokio::time::sleep(Duration::from_millis(20)).await;
     };
     let (mut t_last, mut e_last) = (t_first, e_first);
-    while Instant::now() < t_end {
+    // Until the window is over and the counter moved at least once more (a generation may
+    // take longer than a short window on a loaded machine); at most 10 windows.
+    let t_give_up = Instant::now() + Duration::from_secs_f64(10.0 * window_s);
+    while (Instant::now() < t_end || e_last == e_first) && Instant::now() < t_give_up {
         tokio::time::sleep(Duration::from_millis(250)).await;
         let (t, e) = sample(c).await?;
         if e != e_last {
