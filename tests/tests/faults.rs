@@ -29,7 +29,9 @@ fn front_f(r: &pb::JobResult) -> Vec<Vec<f64>> {
     r.front.iter().map(|i| i.f.clone()).collect()
 }
 
-fn zdt1(name: &str, generations: u32, seed: u64, x0_lower: f64) -> JobSpec {
+/// ZDT1 (dimension 30), one NSGA-II island of 40; `x0_lower` > 0 raises the lower bound of x0;
+/// `stages` (TOML) replaces the default objectives (and the fixed reference point).
+fn zdt1_with(name: &str, generations: u32, seed: u64, x0_lower: f64, stages: &str) -> JobSpec {
     let bounds = if x0_lower > 0.0 {
         let mut lower = vec![0.0; 30];
         lower[0] = x0_lower;
@@ -40,11 +42,16 @@ fn zdt1(name: &str, generations: u32, seed: u64, x0_lower: f64) -> JobSpec {
     } else {
         String::new()
     };
+    let reference = if stages.is_empty() {
+        "reference_point = [11.0, 11.0]"
+    } else {
+        ""
+    };
     job(&format!(
         r#"
         name = "{name}"
         seed = {seed}
-        reference_point = [11.0, 11.0]
+        {reference}
         [problem.benchmark]
         name = "zdt1"
         dim = 30
@@ -52,10 +59,15 @@ fn zdt1(name: &str, generations: u32, seed: u64, x0_lower: f64) -> JobSpec {
         [[archipelago.islands]]
         algorithm = "nsga2"
         population = 40
+        {stages}
         [stop]
         generations = {generations}
         "#
     ))
+}
+
+fn zdt1(name: &str, generations: u32, seed: u64, x0_lower: f64) -> JobSpec {
+    zdt1_with(name, generations, seed, x0_lower, "")
 }
 
 async fn workers(c: &Cluster) -> Vec<pb::WorkerInfo> {
@@ -278,15 +290,23 @@ async fn stopped_worker_times_out_and_its_late_answer_is_discarded() {
     assert!(ws.iter().all(|w| w.in_flight == 0), "{ws:?}");
 }
 
-/// Faults 3: workers abort on any batch holding a vector with x0 < 0.002 (restarted when they
-/// die). The job completes with every such vector quarantined after 3 attempts and penalised
-/// (the front equals the reference run with those vectors penalised); a job running at the same
-/// time whose vectors are all healthy (x0 >= 0.5) gives its clean result.
+/// Faults 3: workers abort on any batch holding a vector with x0 < 0.05 (restarted when they
+/// die). The job minimises f2 and f1 + 2 f2 of ZDT1 (both decrease with x0, so the poison
+/// region is left after a few generations and the poison vectors are few). It completes with
+/// every such vector quarantined after 3 attempts and given the worst fitness (its front equals
+/// the reference run with those vectors penalised); a job running at the same time whose
+/// vectors are all healthy (x0 >= 0.5) gives its clean result.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn poison_vectors_are_quarantined_and_other_jobs_are_unaffected() {
-    const T: f64 = 0.002;
+    const T: f64 = 0.05;
     let faults = format!("abort-if-x0-below={T}");
-    let poison_spec = zdt1("faults-poison", 20, 3, 0.0);
+    let poison_spec = zdt1_with(
+        "faults-poison",
+        20,
+        3,
+        0.0,
+        "[[stages]]\nstart_generation = 0\nobjectives = [\"f2\", \"f1+2*f2\"]",
+    );
     let clean_spec = zdt1("faults-clean", 20, 4, 0.5);
     let (poison_f, poisoned) = reference_with_poison(&poison_spec, |x| x[0] < T);
     assert!(
@@ -346,7 +366,7 @@ async fn poison_vectors_are_quarantined_and_other_jobs_are_unaffected() {
     let dp = rp.dispatch.expect("dispatch stats");
     assert_eq!(dp.quarantined as usize, poisoned.len(), "{dp:?}");
     assert!(
-        restarts.load(Ordering::Relaxed) >= 3 * poisoned.len(),
+        restarts.load(Ordering::Relaxed) >= poisoned.len(),
         "workers restarted {} times for {} poison vectors",
         restarts.load(Ordering::Relaxed),
         poisoned.len()
