@@ -712,13 +712,14 @@ impl JobSpec {
                             .enumerate()
                             .map(|(i, v)| (format!("{path}[{i}]"), v)),
                     ),
-                    serde_json::Value::Number(n) if path.ends_with(".nodes") => {
-                        if n.as_f64().is_some_and(|n| n > f64::from(max_dim)) {
-                            return Err(err(
-                                path,
-                                format!("must be <= {max_dim} (--max-dimension), got {n}"),
-                            ));
-                        }
+                    serde_json::Value::Number(n)
+                        if path.ends_with(".nodes")
+                            && n.as_f64().is_some_and(|n| n > f64::from(max_dim)) =>
+                    {
+                        return Err(err(
+                            path,
+                            format!("must be <= {max_dim} (--max-dimension), got {n}"),
+                        ));
                     }
                     _ => {}
                 }

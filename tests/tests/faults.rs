@@ -407,9 +407,9 @@ enum Answer {
     NaN,
 }
 
+// The stale answer comes last: a timed-out worker is out of the pool until the prober sees it
+// answer again, so the malformed answers are served first.
 const PLAN: [Answer; 9] = [
-    Answer::Stale,
-    Answer::Good,
     Answer::MissingOutcome,
     Answer::Good,
     Answer::WrongCount,
@@ -417,6 +417,8 @@ const PLAN: [Answer; 9] = [
     Answer::WrongLength,
     Answer::Good,
     Answer::NaN,
+    Answer::Good,
+    Answer::Stale,
 ];
 
 /// An evaluator answering by [`PLAN`], then with wrong counts.
@@ -513,7 +515,8 @@ async fn bad_and_stale_answers_are_rejected_and_counted_against_the_worker() {
                 .await;
         }
     });
-    let spec = zdt1("faults-bad-answers", 200, 23, 0.0);
+    // Long enough (a few seconds) for the faulty worker to come back after its stale answer.
+    let spec = zdt1("faults-bad-answers", 800, 23, 0.0);
     let cluster = Cluster::start(
         1,
         1,
