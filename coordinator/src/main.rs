@@ -30,7 +30,8 @@ struct Args {
     /// Deadline of one chunk (s).
     #[arg(long, default_value_t = 120.0)]
     chunk_timeout_s: f64,
-    /// Failed attempts (timeouts, bad answers) of one chunk before its job fails.
+    /// Counted failures of one decision vector (alone in its chunk, while other workers answer)
+    /// before it is quarantined; also the refusals of one chunk before its job fails.
     #[arg(long, default_value_t = 3)]
     max_attempts: u32,
     /// Print the bound address as `listening on ADDR` on stdout (for scripts and tests).
