@@ -15,6 +15,7 @@
 //! Must never: delete a stored result other than by replacing it with a newer run of the same
 //! case and seed, or leave a started coordinator or worker running when it returns.
 
+use crate::service::{spawn_with_address, ChildGuard};
 use anyhow::{anyhow, bail, Context, Result};
 use ascent_coordinator::auth::AuthChannel as Channel;
 use ascent_coordinator::rundir::state_name;
@@ -26,7 +27,6 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// The thesis's three seeds (section 7.1).
@@ -697,59 +697,6 @@ async fn connect(
 
 fn status_err(s: tonic::Status) -> anyhow::Error {
     anyhow!("{:?}: {}", s.code(), s.message())
-}
-
-/// A child process stopped (SIGTERM, then kill after 3 s) when dropped.
-struct ChildGuard(Child);
-
-impl Drop for ChildGuard {
-    fn drop(&mut self) {
-        #[cfg(unix)]
-        {
-            let pid = self.0.id().to_string();
-            let _ = Command::new("kill").args(["-TERM", &pid]).status();
-            let t0 = Instant::now();
-            while t0.elapsed() < Duration::from_secs(3) {
-                if let Ok(Some(_)) = self.0.try_wait() {
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(50));
-            }
-        }
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn spawn_with_address(bin: &Path, args: &[String], name: &str) -> Result<(ChildGuard, String)> {
-    use std::io::BufRead;
-    let mut child = Command::new(bin)
-        .args(args)
-        .arg("--print-address")
-        .env(
-            "RUST_LOG",
-            std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
-        )
-        // Loopback without tokens: tokens meant for another cluster in this shell's
-        // environment must not switch authentication on in these processes.
-        .env_remove("ASCENT_CLIENT_TOKEN")
-        .env_remove("ASCENT_CLIENT_TOKEN_FILE")
-        .env_remove("ASCENT_WORKER_TOKEN")
-        .env_remove("ASCENT_WORKER_TOKEN_FILE")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .with_context(|| format!("cannot start {}", bin.display()))?;
-    let stdout = child.stdout.take().context("no stdout")?;
-    let guard = ChildGuard(child);
-    let mut line = String::new();
-    std::io::BufReader::new(stdout).read_line(&mut line)?;
-    let addr = line
-        .trim()
-        .strip_prefix("listening on ")
-        .ok_or_else(|| anyhow!("{name} did not report its address (got `{}`)", line.trim()))?
-        .to_string();
-    Ok((guard, addr))
 }
 
 /// A local coordinator with two workers (as `ascent demo`), stopped when dropped.

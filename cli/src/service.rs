@@ -616,7 +616,7 @@ fn find_sibling(name: &str) -> Result<PathBuf> {
 }
 
 /// A child process killed (SIGTERM first) when dropped.
-struct ChildGuard(Child, &'static str);
+pub(crate) struct ChildGuard(Child);
 
 impl Drop for ChildGuard {
     fn drop(&mut self) {
@@ -634,15 +634,14 @@ impl Drop for ChildGuard {
         }
         let _ = self.0.kill();
         let _ = self.0.wait();
-        let _ = self.1;
     }
 }
 
 /// Starts `bin args.. --print-address` and returns the child and its `listening on ADDR`.
-fn spawn_with_address(
+pub(crate) fn spawn_with_address(
     bin: &Path,
     args: &[String],
-    name: &'static str,
+    name: &str,
 ) -> Result<(ChildGuard, String)> {
     use std::io::BufRead;
     let mut child = Command::new(bin)
@@ -653,8 +652,8 @@ fn spawn_with_address(
             "RUST_LOG",
             std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
         )
-        // The demo runs on loopback without tokens: tokens meant for another cluster in this
-        // shell's environment must not switch authentication on in the demo's processes.
+        // Local servers (demo, reproduce) run on loopback without tokens: tokens meant for
+        // another cluster in this shell's environment must not switch authentication on here.
         .env_remove("ASCENT_CLIENT_TOKEN")
         .env_remove("ASCENT_CLIENT_TOKEN_FILE")
         .env_remove("ASCENT_WORKER_TOKEN")
@@ -664,7 +663,7 @@ fn spawn_with_address(
         .spawn()
         .with_context(|| format!("cannot start {}", bin.display()))?;
     let stdout = child.stdout.take().context("no stdout")?;
-    let guard = ChildGuard(child, name);
+    let guard = ChildGuard(child);
     let mut line = String::new();
     std::io::BufReader::new(stdout).read_line(&mut line)?;
     let addr = line
