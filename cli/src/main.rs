@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod export;
 mod figures;
 mod mission;
+mod plot;
 mod progress;
 mod report;
 mod report_checks;
@@ -50,6 +51,9 @@ enum Command {
     Job(JobCommand),
     /// Run the thesis's experiments of the job catalogue and write DIR/REPORT.md (resumable).
     Reproduce(reproduce::ReproduceArgs),
+    /// Figures from stored files: `ascent plot hypervolume` draws hypervolume histories.
+    #[command(subcommand)]
+    Plot(plot::PlotCommand),
     /// Measure the round-trip latency of EvaluateBatch against a worker.
     BenchRpc(service::BenchRpcArgs),
 }
@@ -73,6 +77,7 @@ fn main() -> std::process::ExitCode {
         Command::Workers(a) => service::run_workers(a),
         Command::Demo(a) => service::run_demo(a),
         Command::Reproduce(a) => reproduce::run_reproduce(a),
+        Command::Plot(c) => plot::run_plot(c),
         Command::BenchRpc(a) => service::run_bench_rpc(a),
         Command::Job(JobCommand::Template(a)) => template::run_template(a),
     };
