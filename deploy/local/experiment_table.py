@@ -8,6 +8,14 @@ Reads DIR/<config>-<seed>/result.json (and events.jsonl when present), prints a 
 final populations, mean island diversity, wall time), a table of the mean union hypervolume and
 feasible count against generations per configuration, and writes DIR/<config>-<seed>/history.csv
 (generation, union hypervolume, feasible, mean island diversity).
+
+The summary table per configuration gives, over its seeds: the final union hypervolume (mean,
+min, max), the union hypervolume at equal evaluations (the generation at which every
+configuration has used as many evaluations as the smallest-budget one after its last
+generation: a pair of islands of 100 spends 200 evaluations per generation, so its generation
+250 compares with a single island's 500), the evaluations to first reach each hypervolume level
+of LEVELS (mean over the seeds that reach it, and how many do), feasible individuals, diversity
+and wall time.
 """
 import json
 import os
@@ -38,6 +46,81 @@ def mean(xs):
 
 def fmt(x, spec=".6g"):
     return "–" if x is None else format(x, spec)
+
+
+# Union hypervolume levels for "evaluations to reach" (reference point [1, 10] of the
+# experiment's job files; random initial populations score 2-4, converged fronts ~9.8).
+LEVELS = (9.0, 9.5, 9.7)
+
+
+def evaluations_at(row, g):
+    """Evaluations spent after generation g: the initial population plus one per individual and
+    generation (the coordinator's count)."""
+    return row["population"] * (g + 1)
+
+
+def first_reaching(row, level):
+    for g in sorted(row["hist"]):
+        hv = row["hist"][g].get("hv")
+        if hv is not None and hv >= level:
+            return g
+    return None
+
+
+def value_at_or_before(row, g):
+    """Union hypervolume at generation g (or the last recorded generation before it)."""
+    best = None
+    for h in sorted(row["hist"]):
+        if h > g:
+            break
+        if row["hist"][h].get("hv") is not None:
+            best = row["hist"][h]["hv"]
+    return best
+
+
+def summary(rows, configs):
+    """Per-configuration summary over seeds (see the module docstring)."""
+    budget = min(
+        evaluations_at(row, row["r"]["generations"]) for row in rows
+    )
+    print("\n## Summary per configuration (over its seeds)\n")
+    print(
+        f"Equal budget = {budget} evaluations (the smallest total of any configuration). "
+        "Evaluations to reach a level: mean over the seeds that reach it, with how many do.\n"
+    )
+    head = (
+        "| configuration | seeds | evaluations per generation | final union HV mean (min-max) "
+        f"| union HV at {budget} evaluations | "
+        + " | ".join(f"evaluations to HV {lv}" for lv in LEVELS)
+        + " | feasible (final, mean) | mean island diversity | wall time mean (s) |"
+    )
+    print(head)
+    print("|---" * (8 + len(LEVELS)) + "|")
+    for c in configs:
+        rs = [row for row in rows if row["config"] == c]
+        finals = [row["r"]["hypervolume"] for row in rs]
+        at_budget = []
+        for row in rs:
+            g = budget // row["population"] - 1
+            at_budget.append(value_at_or_before(row, g))
+        reach = []
+        for lv in LEVELS:
+            es = [
+                evaluations_at(row, g)
+                for row in rs
+                if (g := first_reaching(row, lv)) is not None
+            ]
+            reach.append(
+                f"{fmt(mean(es), '.0f')} ({len(es)}/{len(rs)})" if es else f"not reached (0/{len(rs)})"
+            )
+        print(
+            f"| {c} | {len(rs)} | {rs[0]['population']} | {fmt(mean(finals), '.4f')} "
+            f"({fmt(min(finals), '.4f')}-{fmt(max(finals), '.4f')}) "
+            f"| {fmt(mean(at_budget), '.4f')} | " + " | ".join(reach) + " "
+            f"| {fmt(mean([row['feasible'] for row in rs]), '.1f')} "
+            f"| {fmt(mean([row['diversity'] for row in rs]), '.4g')} "
+            f"| {fmt(mean([row['r']['wall_time_s'] for row in rs]), '.0f')} |"
+        )
 
 
 def main():
@@ -105,6 +188,8 @@ def main():
         )
 
     configs = sorted({row["config"] for row in rows})
+    if rows:
+        summary(rows, configs)
     gens = sorted({g for row in rows for g in row["hist"]})
     if gens:
         last = gens[-1]
