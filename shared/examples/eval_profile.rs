@@ -5,12 +5,45 @@
 //! result, evaluates (times) and flies (stop reason) every individual and N_RANDOM uniform vectors in the bounds (the initial
 //! population's distribution, fixed seed), and prints the time, RK4 steps, flight time and stop
 //! reason distribution of each group.
+//!
+//! Every group also prints `evaluate hash`: an FNV-1a hash of the exact evaluations (the `Debug`
+//! form of every `Evaluation`: floats print round-trip exact, so equal hashes mean bit-identical
+//! results) and the median thread-CPU time per evaluation (Linux schedstat).
+//!
+//! Environment: `PROFILE_COUNT=N` keeps only the first N individuals; `PROFILE_ONLY_EVAL=1`
+//! only evaluates (no flights, no timing: for callgrind / perf) the individuals and, if
+//! N_RANDOM is given, the random vectors, and prints their hashes.
 
 use ascent_shared::ascent::{AscentConfig, AscentProblem};
 use ascent_shared::Problem;
 use rand::{Rng, SeedableRng};
 use std::collections::BTreeMap;
 use std::time::Instant;
+
+fn fnv(h: &mut u64, s: &str) {
+    for b in s.bytes() {
+        *h ^= u64::from(b);
+        *h = h.wrapping_mul(0x100000001b3);
+    }
+}
+
+/// Hash of the exact evaluations of `xs` (errors included).
+fn eval_hash(problem: &AscentProblem, xs: &[Vec<f64>]) -> u64 {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for x in xs {
+        match problem.evaluate(x) {
+            Ok(e) => fnv(&mut h, &format!("{e:?}")),
+            Err(e) => fnv(&mut h, &format!("error {e}")),
+        }
+    }
+    h
+}
+
+/// On-CPU time of this thread (Linux schedstat), ns.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -19,16 +52,21 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
 
 fn profile(label: &str, problem: &AscentProblem, xs: &[Vec<f64>]) {
     let mut ms = Vec::new();
+    let mut cpu_ms = Vec::new();
     let mut steps = Vec::new();
     let mut tf = Vec::new();
     let mut reasons: BTreeMap<String, (usize, f64)> = BTreeMap::new();
     for x in xs {
+        let c0 = thread_cpu_ns();
         let t = Instant::now();
         if let Err(e) = problem.evaluate(x) {
             println!("{label}: error {e}");
             continue;
         }
         let dt = t.elapsed().as_secs_f64() * 1e3;
+        if let (Some(a), Some(b)) = (c0, thread_cpu_ns()) {
+            cpu_ms.push(b.saturating_sub(a) as f64 / 1e6);
+        }
         let fl = match problem.fly(x) {
             Ok(f) => f,
             Err(e) => {
@@ -65,6 +103,14 @@ fn profile(label: &str, problem: &AscentProblem, xs: &[Vec<f64>]) {
         pct(&mut tf, 0.5),
         pct(&mut tf, 1.0),
     );
+    if !cpu_ms.is_empty() {
+        let mean = cpu_ms.iter().sum::<f64>() / cpu_ms.len() as f64;
+        println!(
+            "    thread-CPU per evaluation: mean {mean:.3} ms, median {:.3} ms",
+            pct(&mut cpu_ms, 0.5)
+        );
+    }
+    println!("    evaluate hash {:016x}", eval_hash(problem, xs));
     for (r, (n, t)) in reasons {
         println!(
             "    {r:<16} {n:>5}  {:.1} % of time, mean {:.2} ms",
@@ -85,19 +131,17 @@ fn main() {
     let cfg: AscentConfig =
         serde_json::from_value(v["spec"]["problem"]["ascent"].clone()).expect("ascent config");
     let problem = AscentProblem::new(cfg).expect("problem");
+    let count: usize = std::env::var("PROFILE_COUNT")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(usize::MAX);
     let xs: Vec<Vec<f64>> = v["individuals"]
         .as_array()
         .expect("individuals")
         .iter()
+        .take(count)
         .map(|i| serde_json::from_value(i["x"].clone()).expect("x"))
         .collect();
-    profile("final population", &problem, &xs);
-    if std::env::var_os("PROFILE_ONLY_EVAL").is_some() {
-        for x in &xs {
-            let _ = problem.evaluate(x);
-        }
-        return;
-    }
     let b = problem.bounds().clone();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let rs: Vec<Vec<f64>> = (0..n_random)
@@ -107,5 +151,21 @@ fn main() {
                 .collect()
         })
         .collect();
+    if std::env::var_os("PROFILE_ONLY_EVAL").is_some() {
+        println!(
+            "final population ({}): evaluate hash {:016x}",
+            xs.len(),
+            eval_hash(&problem, &xs)
+        );
+        if args.len() > 2 {
+            println!(
+                "uniform random ({}): evaluate hash {:016x}",
+                rs.len(),
+                eval_hash(&problem, &rs)
+            );
+        }
+        return;
+    }
+    profile("final population", &problem, &xs);
     profile("uniform random", &problem, &rs);
 }
