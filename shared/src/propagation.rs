@@ -25,7 +25,7 @@ use crate::dynamics::{
 use crate::env::constants::{G0_M_S2, M0_TAKEOFF_KG, M_DRY_KG, OMEGA_E_RAD_S, R_E_M};
 use crate::env::{gravity_accel_m_s2, relative_circular_speed_m_s, Us76};
 use crate::guidance::{Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand};
-use crate::vehicle::aero::HeldLiftDrag;
+use crate::vehicle::aero::{clamp_elevon_deg, HeldLiftDrag};
 use crate::vehicle::engine::PhiSegment;
 use crate::vehicle::{heat_rate_w_m2, AeroOptions, TrimInput, TvcMode, Vehicle, S_REF_M2};
 use serde::{Deserialize, Serialize};
@@ -754,17 +754,15 @@ impl Simulator {
                 );
                 return self.finish_failed(traj, y, held, flags, stop, last_sample, reason);
             }
-            // The previous step's elevon starts the trim's Newton refinement.
-            let (guess, hint) = (held.elevon_deg, held.engine_hint);
+            // The previous step's controls: its elevon starts the trim's Newton refinement, and
+            // what depends only on an unchanged input is reused.
             let mut engine_y = (0.0, 0.0);
-            // Built in place (no copy of the held controls).
             held = self.trim_at(
                 &y,
                 &kin_y,
                 (rho_y, sound_y),
                 &cmd,
-                guess,
-                hint,
+                Some(&held),
                 &mut engine_y,
             );
             if !(held.elevon_deg.is_finite()
@@ -978,22 +976,30 @@ impl Simulator {
     fn trim(&self, y: &State, cmd: &GuidanceCommand) -> Held {
         let kin = Kinematics::of(y);
         let atm = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
-        self.trim_at(y, &kin, atm, cmd, f64::NAN, 0, &mut (0.0, 0.0))
+        self.trim_at(y, &kin, atm, cmd, None, &mut (0.0, 0.0))
     }
 
     /// [`trim`](Self::trim) with the kinematics and atmosphere of `y` already evaluated; the
     /// thrust and fuel flow at `y` go to `engine_out` (reused by the first RK4 stage).
-    #[allow(clippy::too_many_arguments)]
+    ///
+    /// `prev` (the controls held so far) gives the Newton start (its elevon) and the engine's
+    /// Mach hint, and everything that is a function of one input alone is taken from it when
+    /// that input has the same bits (the angle of attack, phi, eps_T or the trimmed elevon are
+    /// often unchanged from one guidance step to the next: nodes beyond the last E_hat node,
+    /// saturated elevons): the sines and cosines, the phi segment and the held CL/CD table
+    /// nodes. Same function, same input: the same bits.
     fn trim_at(
         &self,
         y: &State,
         kin: &Kinematics,
         (rho, sound_m_s): (f64, f64),
         cmd: &GuidanceCommand,
-        elevon_guess_deg: f64,
-        mut engine_hint: usize,
+        prev: Option<&Held>,
         engine_out: &mut (f64, f64),
     ) -> Held {
+        let (elevon_guess_deg, mut engine_hint) =
+            prev.map_or((f64::NAN, 0), |p| (p.elevon_deg, p.engine_hint));
+        let same_alpha = prev.is_some_and(|p| p.alpha_rad.to_bits() == cmd.alpha_rad.to_bits());
         let v = kin.vel_m_s;
         let mach = v / sound_m_s;
         let q = 0.5 * rho * v * v;
@@ -1010,7 +1016,10 @@ impl Simulator {
         };
         // Thrust and fuel flow at this state: used by the trim and reused by the first RK4
         // stage (same function, same inputs as `eval_at`).
-        let phi_seg = self.vehicle.engine.phi_segment(phi);
+        let phi_seg = match prev {
+            Some(p) if p.phi.to_bits() == phi.to_bits() => p.phi_seg,
+            _ => self.vehicle.engine.phi_segment(phi),
+        };
         let (thrust, mdot) = if self.config.propulsion && factor > 0.0 && phi > 0.0 {
             let (t, f) = self.vehicle.engine.thrust_and_fuel_flow_from(
                 mach,
@@ -1023,7 +1032,10 @@ impl Simulator {
         } else {
             (0.0, 0.0)
         };
-        let (sin_a, cos_a) = cmd.alpha_rad.sin_cos();
+        let (sin_a, cos_a) = match prev {
+            Some(p) if same_alpha => (p.sin_a, p.cos_a),
+            _ => cmd.alpha_rad.sin_cos(),
+        };
         let tr = self.vehicle.trim_sin_cos(
             &TrimInput {
                 mach,
@@ -1040,10 +1052,32 @@ impl Simulator {
             TvcMode::Off => 0.0,
             _ => tr.eps_t_rad,
         };
-        let (sin_ae, cos_ae) = if eps == 0.0 {
-            (sin_a, cos_a)
-        } else {
-            (cmd.alpha_rad - eps).sin_cos()
+        let same_eps = prev.is_some_and(|p| p.eps_t_rad.to_bits() == eps.to_bits());
+        let (sin_ae, cos_ae) = match prev {
+            _ if eps == 0.0 => (sin_a, cos_a),
+            Some(p) if same_alpha && same_eps => (p.sin_ae, p.cos_ae),
+            _ => (cmd.alpha_rad - eps).sin_cos(),
+        };
+        // cos(+-0) = 1 exactly: no call without TVC (same bits).
+        let cos_e = match prev {
+            _ if eps == 0.0 => 1.0,
+            Some(p) if same_eps => p.cos_e,
+            _ => eps.cos(),
+        };
+        // The held CL/CD nodes (and the Mach cell they belong to) depend only on the alpha
+        // cell and the clamped elevon: kept when both are unchanged.
+        let lift_drag = match prev {
+            Some(p)
+                if same_alpha
+                    && p.lift_drag.elevon_deg().to_bits()
+                        == clamp_elevon_deg(tr.elevon_deg).to_bits() =>
+            {
+                p.lift_drag
+            }
+            _ => self
+                .vehicle
+                .aero
+                .hold_lift_drag_lazy(cmd.alpha_rad.to_degrees(), tr.elevon_deg),
         };
         *engine_out = (thrust, mdot);
         Held {
@@ -1057,12 +1091,8 @@ impl Simulator {
             cos_ae,
             sin_a,
             cos_a,
-            // cos(+-0) = 1 exactly: no call without TVC (same bits).
-            cos_e: if eps == 0.0 { 1.0 } else { eps.cos() },
-            lift_drag: self
-                .vehicle
-                .aero
-                .hold_lift_drag_lazy(cmd.alpha_rad.to_degrees(), tr.elevon_deg),
+            cos_e,
+            lift_drag,
             phi_seg,
             engine_hint,
         }

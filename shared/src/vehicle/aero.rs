@@ -657,6 +657,14 @@ pub struct HeldLiftDrag {
     values: [[f64; 2]; 2],
 }
 
+impl HeldLiftDrag {
+    /// The (clamped) elevon deflection the values are for, deg.
+    #[inline]
+    pub fn elevon_deg(&self) -> f64 {
+        self.elevon_deg
+    }
+}
+
 /// Values per table node: [CL, CD, Cm] x (delta^0 ..= delta^5), flat.
 const NODE_LEN: usize = 3 * ELEVON_POLY_LEN;
 
