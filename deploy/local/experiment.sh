@@ -9,7 +9,8 @@
 # ascent-coordinator and ascent-worker), starts a coordinator and two workers with
 # deploy/local/start.sh on their own ports, submits every configuration x seed with
 # `ascent submit FILE --seed S --wait --json --out DIR/<config>-<seed>`, stops the processes
-# and writes DIR/EXPERIMENT.md (deploy/local/experiment_table.py). Default DIR:
+# and writes DIR/EXPERIMENT.md (deploy/local/experiment_table.py) and DIR/hypervolume.svg
+# (`ascent plot hypervolume`, mean over seeds per configuration). Default DIR:
 # experiment-cn36/. Resumable: configurations whose result DIR/<config>-<seed>/result.json is
 # stored are skipped, so rerunning the same command completes an interrupted experiment. Job files: examples/jobs/experiments/archipelago-cn36/.
 set -euo pipefail
@@ -72,3 +73,18 @@ for c in $configs; do
 done
 python3 "$here/experiment_table.py" "$out" >"$out/EXPERIMENT.md"
 echo "wrote $out/EXPERIMENT.md" >&2
+# Figure: union hypervolume against generation, mean over the seeds of each configuration
+# (reference point [1, 10], the one every job file of the experiment sets).
+series=()
+for c in $configs; do
+  files=""
+  for s in $seeds; do
+    [[ -f "$out/$c-$s/history.csv" ]] && files+="${files:+,}$out/$c-$s/history.csv"
+  done
+  [[ -n "$files" ]] && series+=(--series "$c=$files")
+done
+if [[ ${#series[@]} -gt 0 ]]; then
+  "$bin/ascent" plot hypervolume "${series[@]}" --reference-point 1,10 \
+    --title "CN3.6 archipelago experiment: union hypervolume" \
+    --out "$out/hypervolume.svg" --csv-out "$out/hypervolume-mean.csv"
+fi
