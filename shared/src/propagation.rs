@@ -638,7 +638,12 @@ impl Simulator {
             return self.fail(traj, "initial guidance command is not finite".into());
         }
         let mut held = self.trim(&y, &cmd0);
-        let mut last_sample: Option<Sample> = None;
+        // The samples of the last two guidance steps, written in place (no copy of the 200-byte
+        // sample per step): the current step's goes to `samples[cur]`, the previous one is
+        // `samples[cur ^ 1]` once `have_last`.
+        let mut samples = [Sample::default(); 2];
+        let mut cur = 0usize;
+        let mut have_last = false;
         // Kinematics of `y` when already computed for the stop events of the last RK4 step.
         let mut kin_next: Option<Kinematics> = None;
         let mut step_index: usize = 0;
@@ -669,7 +674,8 @@ impl Simulator {
                 atm.speed_of_sound_m_s,
                 atm.density_scale_height_m,
             );
-            let needs_forces = guidance.needs_forces() || flags.on_ground || last_sample.is_none();
+            let last_sample = have_last.then_some(&samples[cur ^ 1]);
+            let needs_forces = guidance.needs_forces() || flags.on_ground || !have_last;
             let (forces, n_a_g, thrust_max_n, gravity_m_s2, q_pa, mach, qdot_w_m2, radius_m) =
                 if needs_forces {
                     let pre = self.eval_at(
@@ -697,7 +703,7 @@ impl Simulator {
                     )
                 } else {
                     // Forces of the previous guidance step (documented on GuidanceInput).
-                    let prev = last_sample.unwrap_or_default();
+                    let prev = last_sample.copied().unwrap_or_default();
                     let r = R_E_M + sph.alt_m;
                     let v = sph.vel_m_s;
                     let q = 0.5 * rho_y * v * v;
@@ -752,7 +758,8 @@ impl Simulator {
                     "guidance command is not finite at t = {:.3} s: {cmd:?}",
                     y.t_s
                 );
-                return self.finish_failed(traj, y, held, flags, stop, last_sample, reason);
+                let last = last_sample.copied();
+                return self.finish_failed(traj, y, held, flags, stop, last, reason);
             }
             // The previous step's controls: its elevon starts the trim's Newton refinement, and
             // what depends only on an unchanged input is reused.
@@ -771,7 +778,8 @@ impl Simulator {
                 && held.throttle_factor.is_finite())
             {
                 let reason = format!("trim is not finite at t = {:.3} s", y.t_s);
-                return self.finish_failed(traj, y, held, flags, stop, last_sample, reason);
+                let last = have_last.then_some(samples[cur ^ 1]);
+                return self.finish_failed(traj, y, held, flags, stop, last, reason);
             }
             let mut k1 = self.eval_at(
                 &y,
@@ -781,21 +789,24 @@ impl Simulator {
                 flags.on_ground,
                 Some(engine_y),
             );
-            let sample = self.sample(&y, &sph, &held, &k1, stop, flags.on_ground);
+            samples[cur] = self.sample(&y, &sph, &held, &k1, stop, flags.on_ground);
+            let sample = &samples[cur];
             if !sample.is_finite() {
                 let reason = format!("flight quantities are not finite at t = {:.3} s", y.t_s);
-                return self.finish_failed(traj, y, held, flags, stop, last_sample, reason);
+                let last = have_last.then_some(samples[cur ^ 1]);
+                return self.finish_failed(traj, y, held, flags, stop, last, reason);
             }
-            self.account(&mut traj, &sample);
-            observer(&sample);
+            self.account(&mut traj, sample);
+            observer(sample);
             if let Some(n) = every {
                 if step_index.is_multiple_of(n) {
-                    traj.samples.push(sample);
+                    traj.samples.push(*sample);
                 }
             }
             traj.n_guidance_steps += 1;
             step_index += 1;
-            last_sample = Some(sample);
+            have_last = true;
+            cur ^= 1;
 
             // ---- integration over the guidance step ----
             // The first sub-step starts from the guidance step's evaluation `k1`, the others
@@ -816,7 +827,8 @@ impl Simulator {
                         "state became non-finite in the RK4 step from t = {:.3} s",
                         y.t_s
                     );
-                    return self.finish_failed(traj, y, held, flags, stop, last_sample, reason);
+                    let last = Some(samples[cur ^ 1]);
+                    return self.finish_failed(traj, y, held, flags, stop, last, reason);
                 }
                 // Events at the end of the step.
                 let kin = Kinematics::of(&y_new);

@@ -931,13 +931,15 @@ impl AeroTables {
             fm * (1.0 - fa),
             fm * fa,
         );
-        let mut flat = [0.0; NODE_LEN];
-        for ((((o, a), b), c), d) in flat.iter_mut().zip(p00).zip(p01).zip(p10).zip(p11) {
-            *o = w00 * a + w01 * b + w10 * c + w11 * d;
-        }
+        // Written straight into the result (no flat copy), coefficient k of quantity q from
+        // node entry q * ELEVON_POLY_LEN + k.
         let mut c = [[0.0; ELEVON_POLY_LEN]; 3];
-        for (cq, fq) in c.iter_mut().zip(flat.chunks_exact(ELEVON_POLY_LEN)) {
-            cq.copy_from_slice(fq);
+        for (q, cq) in c.iter_mut().enumerate() {
+            let o = q * ELEVON_POLY_LEN;
+            for (k, ck) in cq.iter_mut().enumerate() {
+                let n = o + k;
+                *ck = w00 * p00[n] + w01 * p01[n] + w10 * p10[n] + w11 * p11[n];
+            }
         }
         ElevonPoly { c }
     }
