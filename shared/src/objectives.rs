@@ -574,18 +574,36 @@ impl<'a> TrackAccumulator<'a> {
                 let dt = p.t_s - a.t_s;
                 if dt > 0.0 {
                     self.heat += 0.5 * (a.qdot_w_m2 + p.qdot_w_m2) * dt;
-                    self.iq += exceedance_integral(a.q_pa, p.q_pa, lim.q_max_pa, dt);
-                    self.iqd +=
-                        exceedance_integral(a.qdot_w_m2, p.qdot_w_m2, lim.qdot_max_w_m2, dt);
-                    self.ina += exceedance_integral(a.n_a_g, p.n_a_g, lim.n_a_max_g, dt);
-                    self.tq += time_above(a.q_pa, p.q_pa, lim.q_max_pa, dt);
-                    self.tqd += time_above(a.qdot_w_m2, p.qdot_w_m2, lim.qdot_max_w_m2, dt);
-                    self.tna += time_above(a.n_a_g, p.n_a_g, lim.n_a_max_g, dt);
+                    // A segment entirely at or below a limit adds exactly 0 to the exceedance
+                    // integral and to the time above it; the sums start at +0 and only grow,
+                    // so skipping the addition of +0 gives the same bits (and the usual case,
+                    // every constraint met, costs two comparisons per constraint). Written
+                    // with `!(<=)` so that a NaN limit still takes the full path.
+                    if !(a.q_pa <= lim.q_max_pa && p.q_pa <= lim.q_max_pa) {
+                        self.iq += exceedance_integral(a.q_pa, p.q_pa, lim.q_max_pa, dt);
+                        self.tq += time_above(a.q_pa, p.q_pa, lim.q_max_pa, dt);
+                    }
+                    if !(a.qdot_w_m2 <= lim.qdot_max_w_m2 && p.qdot_w_m2 <= lim.qdot_max_w_m2) {
+                        self.iqd +=
+                            exceedance_integral(a.qdot_w_m2, p.qdot_w_m2, lim.qdot_max_w_m2, dt);
+                        self.tqd += time_above(a.qdot_w_m2, p.qdot_w_m2, lim.qdot_max_w_m2, dt);
+                    }
+                    if !(a.n_a_g <= lim.n_a_max_g && p.n_a_g <= lim.n_a_max_g) {
+                        self.ina += exceedance_integral(a.n_a_g, p.n_a_g, lim.n_a_max_g, dt);
+                        self.tna += time_above(a.n_a_g, p.n_a_g, lim.n_a_max_g, dt);
+                    }
                     // Eq 5.36 with |gamma| (the printed integrand is negative), and Eq 5.37:
                     // integral of max(gamma_dot, 0) dt = sum of the rises of gamma.
-                    self.gamma_neg += exceedance_integral(-a.gamma_rad, -p.gamma_rad, 0.0, dt);
+                    if !(a.gamma_rad >= 0.0 && p.gamma_rad >= 0.0) {
+                        self.gamma_neg += exceedance_integral(-a.gamma_rad, -p.gamma_rad, 0.0, dt);
+                    }
                 }
-                self.gamma_rate_pos += (p.gamma_rad - a.gamma_rad).max(0.0);
+                // max(rise, 0) is +-0 unless gamma rose (points are finite): adding it changes
+                // nothing then.
+                let rise = p.gamma_rad - a.gamma_rad;
+                if rise > 0.0 {
+                    self.gamma_rate_pos += rise;
+                }
                 // Eq 5.34: sum of the decreases of E_hat between guidance evaluations.
                 if e_hat < self.prev_e_hat {
                     self.p_emon += self.prev_e_hat - e_hat;
