@@ -764,12 +764,13 @@ impl Simulator {
             // The previous step's controls: its elevon starts the trim's Newton refinement, and
             // what depends only on an unchanged input is reused.
             let mut engine_y = (0.0, 0.0);
-            held = self.trim_at(
+            self.trim_at(
                 &y,
                 &kin_y,
                 (rho_y, sound_y),
                 &cmd,
-                Some(&held),
+                &mut held,
+                true,
                 &mut engine_y,
             );
             if !(held.elevon_deg.is_finite()
@@ -988,27 +989,48 @@ impl Simulator {
     fn trim(&self, y: &State, cmd: &GuidanceCommand) -> Held {
         let kin = Kinematics::of(y);
         let atm = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
-        self.trim_at(y, &kin, atm, cmd, None, &mut (0.0, 0.0))
+        let mut held = Held {
+            alpha_rad: 0.0,
+            elevon_deg: f64::NAN,
+            eps_t_rad: 0.0,
+            phi: 0.0,
+            throttle_factor: 0.0,
+            residual_moment_nm: 0.0,
+            sin_ae: 0.0,
+            cos_ae: 1.0,
+            sin_a: 0.0,
+            cos_a: 1.0,
+            cos_e: 1.0,
+            lift_drag: self.vehicle.aero.hold_lift_drag_lazy(0.0, 0.0),
+            phi_seg: None,
+            engine_hint: 0,
+        };
+        self.trim_at(y, &kin, atm, cmd, &mut held, false, &mut (0.0, 0.0));
+        held
     }
 
     /// [`trim`](Self::trim) with the kinematics and atmosphere of `y` already evaluated; the
     /// thrust and fuel flow at `y` go to `engine_out` (reused by the first RK4 stage).
     ///
-    /// `prev` (the controls held so far) gives the Newton start (its elevon) and the engine's
-    /// Mach hint, and everything that is a function of one input alone is taken from it when
+    /// The result is written into `held`. With `reuse`, `held` (the controls held so far) gives
+    /// the Newton start (its elevon) and the engine's Mach hint, and everything that is a function of one input alone is taken from it when
     /// that input has the same bits (the angle of attack, phi, eps_T or the trimmed elevon are
     /// often unchanged from one guidance step to the next: nodes beyond the last E_hat node,
     /// saturated elevons): the sines and cosines, the phi segment and the held CL/CD table
-    /// nodes. Same function, same input: the same bits.
+    /// nodes. Same function, same input: the same bits. Written in place: no copy of the
+    /// held controls, and what is reused is not written again.
+    #[allow(clippy::too_many_arguments)]
     fn trim_at(
         &self,
         y: &State,
         kin: &Kinematics,
         (rho, sound_m_s): (f64, f64),
         cmd: &GuidanceCommand,
-        prev: Option<&Held>,
+        held: &mut Held,
+        reuse: bool,
         engine_out: &mut (f64, f64),
-    ) -> Held {
+    ) {
+        let prev: Option<&Held> = reuse.then_some(&*held);
         let (elevon_guess_deg, mut engine_hint) =
             prev.map_or((f64::NAN, 0), |p| (p.elevon_deg, p.engine_hint));
         let same_alpha = prev.is_some_and(|p| p.alpha_rad.to_bits() == cmd.alpha_rad.to_bits());
@@ -1078,36 +1100,30 @@ impl Simulator {
         };
         // The held CL/CD nodes (and the Mach cell they belong to) depend only on the alpha
         // cell and the clamped elevon: kept when both are unchanged.
-        let lift_drag = match prev {
-            Some(p)
-                if same_alpha
-                    && p.lift_drag.elevon_deg().to_bits()
-                        == clamp_elevon_deg(tr.elevon_deg).to_bits() =>
-            {
-                p.lift_drag
-            }
-            _ => self
+        let keep_lift_drag = prev.is_some_and(|p| {
+            same_alpha
+                && p.lift_drag.elevon_deg().to_bits() == clamp_elevon_deg(tr.elevon_deg).to_bits()
+        });
+        if !keep_lift_drag {
+            held.lift_drag = self
                 .vehicle
                 .aero
-                .hold_lift_drag_lazy(cmd.alpha_rad.to_degrees(), tr.elevon_deg),
-        };
-        *engine_out = (thrust, mdot);
-        Held {
-            alpha_rad: cmd.alpha_rad,
-            elevon_deg: tr.elevon_deg,
-            eps_t_rad: eps,
-            phi,
-            throttle_factor: factor,
-            residual_moment_nm: tr.residual_moment_nm,
-            sin_ae,
-            cos_ae,
-            sin_a,
-            cos_a,
-            cos_e,
-            lift_drag,
-            phi_seg,
-            engine_hint,
+                .hold_lift_drag_lazy(cmd.alpha_rad.to_degrees(), tr.elevon_deg);
         }
+        *engine_out = (thrust, mdot);
+        held.alpha_rad = cmd.alpha_rad;
+        held.elevon_deg = tr.elevon_deg;
+        held.eps_t_rad = eps;
+        held.phi = phi;
+        held.throttle_factor = factor;
+        held.residual_moment_nm = tr.residual_moment_nm;
+        held.sin_ae = sin_ae;
+        held.cos_ae = cos_ae;
+        held.sin_a = sin_a;
+        held.cos_a = cos_a;
+        held.cos_e = cos_e;
+        held.phi_seg = phi_seg;
+        held.engine_hint = engine_hint;
     }
 
     /// Derivative and flight quantities at `y` under held controls.
