@@ -3,8 +3,10 @@
 use ascent_coordinator::auth::{self, AuthLayer, Tokens};
 use ascent_coordinator::dispatch::{DispatchOptions, WorkerPool};
 use ascent_coordinator::jobs::{JobManager, ManagerOptions};
-use ascent_coordinator::server::{reflection_services, shutdown_signal, CoordinatorService};
-use ascent_coordinator::tls::{client_tls, serve_plain_health, ServerTlsArgs, Transport};
+use ascent_coordinator::server::{shutdown_signal, CoordinatorService};
+use ascent_coordinator::tls::{
+    base_routes, client_tls, serve, spawn_plain_health, ServerTlsArgs, Transport,
+};
 use ascent_proto::pb::coordinator_server::CoordinatorServer;
 use clap::Parser;
 use std::net::SocketAddr;
@@ -115,8 +117,7 @@ async fn main() -> anyhow::Result<()> {
     health
         .set_serving::<CoordinatorServer<CoordinatorService>>()
         .await;
-    let (refl_v1, refl_v1alpha) = reflection_services()?;
-    let n = transport.max_message_bytes;
+    let routes = base_routes(health_service.clone(), &transport)?;
     let listener = tokio::net::TcpListener::bind(args.listen).await?;
     let addr = listener.local_addr()?;
     tracing::info!(
@@ -132,56 +133,24 @@ async fn main() -> anyhow::Result<()> {
     if args.print_address {
         println!("listening on {addr}");
     }
-    if let Some(h) = args.tls.health_listen {
-        let hl = tokio::net::TcpListener::bind(h).await?;
-        let haddr = hl.local_addr()?;
-        tracing::info!(addr = %haddr, "plaintext health listening");
-        if args.print_address {
-            // A reader that stopped after `listening on` must not make this write fail.
-            use std::io::Write;
-            let _ = writeln!(std::io::stdout(), "health on {haddr}");
-        }
-        let hs = health_service.clone();
-        let t = transport.clone();
-        tokio::spawn(async move {
-            if let Err(e) = serve_plain_health(hl, hs, t, shutdown_signal()).await {
-                tracing::error!("plaintext health server: {e}");
-            }
-        });
-    }
-    let mut server = transport.server();
-    if let Some(tls) = tls {
-        server = server.tls_config(tls)?;
-    }
-    server
-        .layer(AuthLayer::coordinator(tokens))
-        .add_service(
-            health_service
-                .max_decoding_message_size(n)
-                .max_encoding_message_size(n),
-        )
-        .add_service(
-            refl_v1
-                .max_decoding_message_size(n)
-                .max_encoding_message_size(n),
-        )
-        .add_service(
-            refl_v1alpha
-                .max_decoding_message_size(n)
-                .max_encoding_message_size(n),
-        )
-        .add_service(
-            CoordinatorServer::new(CoordinatorService::new(manager))
-                .max_decoding_message_size(n)
-                .max_encoding_message_size(n),
-        )
-        .serve_with_incoming_shutdown(
-            tonic::transport::server::TcpIncoming::from(listener).with_nodelay(Some(true)),
-            async {
-                shutdown_signal().await;
-                tracing::info!("shutting down");
-            },
-        )
-        .await?;
+    spawn_plain_health(&args.tls, health_service, &transport, args.print_address).await?;
+    let n = transport.max_message_bytes;
+    let routes = routes.add_service(
+        CoordinatorServer::new(CoordinatorService::new(manager))
+            .max_decoding_message_size(n)
+            .max_encoding_message_size(n),
+    );
+    serve(
+        &transport,
+        tls,
+        AuthLayer::coordinator(tokens),
+        routes,
+        listener,
+        async {
+            shutdown_signal().await;
+            tracing::info!("shutting down");
+        },
+    )
+    .await?;
     Ok(())
 }

@@ -11,9 +11,11 @@ mod faults;
 
 use ascent_coordinator::auth::{self, AuthChannel, AuthLayer, Token};
 use ascent_coordinator::problem::{build_problem, RawProblem};
-use ascent_coordinator::server::{reflection_services, shutdown_signal};
+use ascent_coordinator::server::shutdown_signal;
 use ascent_coordinator::spec::ProblemSpec;
-use ascent_coordinator::tls::{client_tls, serve_plain_health, ServerTlsArgs, Transport};
+use ascent_coordinator::tls::{
+    base_routes, client_tls, serve, spawn_plain_health, ServerTlsArgs, Transport,
+};
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use ascent_proto::pb::evaluator_server::{Evaluator, EvaluatorServer};
@@ -373,7 +375,7 @@ async fn main() -> anyhow::Result<()> {
     health
         .set_serving::<EvaluatorServer<EvaluatorService>>()
         .await;
-    let (refl_v1, refl_v1alpha) = reflection_services()?;
+    let routes = base_routes(health_service.clone(), &transport)?;
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     let reg = args.coordinator.clone().map(|c| {
         tokio::spawn(registration(
@@ -387,61 +389,29 @@ async fn main() -> anyhow::Result<()> {
             stop_rx,
         ))
     });
+    spawn_plain_health(&args.tls, health_service, &transport, args.print_address).await?;
     let n = transport.max_message_bytes;
-    if let Some(h) = args.tls.health_listen {
-        let hl = tokio::net::TcpListener::bind(h).await?;
-        let haddr = hl.local_addr()?;
-        tracing::info!(addr = %haddr, "plaintext health listening");
-        if args.print_address {
-            // A reader that stopped after `listening on` must not make this write fail.
-            use std::io::Write;
-            let _ = writeln!(std::io::stdout(), "health on {haddr}");
-        }
-        let hs = health_service.clone();
-        let t = transport.clone();
-        tokio::spawn(async move {
-            if let Err(e) = serve_plain_health(hl, hs, t, shutdown_signal()).await {
-                tracing::error!("plaintext health server: {e}");
+    let routes = routes.add_service(
+        EvaluatorServer::new(service)
+            .max_decoding_message_size(n)
+            .max_encoding_message_size(n),
+    );
+    serve(
+        &transport,
+        tls,
+        AuthLayer::worker(worker_token),
+        routes,
+        listener,
+        async move {
+            shutdown_signal().await;
+            tracing::info!("shutting down: deregistering and finishing the batch in flight");
+            let _ = stop_tx.send(true);
+            if let Some(r) = reg {
+                let _ = tokio::time::timeout(Duration::from_secs(2), r).await;
             }
-        });
-    }
-    let server = EvaluatorServer::new(service)
-        .max_decoding_message_size(n)
-        .max_encoding_message_size(n);
-    let mut builder = transport.server();
-    if let Some(tls) = tls {
-        builder = builder.tls_config(tls)?;
-    }
-    builder
-        .layer(AuthLayer::worker(worker_token))
-        .add_service(
-            health_service
-                .max_decoding_message_size(n)
-                .max_encoding_message_size(n),
-        )
-        .add_service(
-            refl_v1
-                .max_decoding_message_size(n)
-                .max_encoding_message_size(n),
-        )
-        .add_service(
-            refl_v1alpha
-                .max_decoding_message_size(n)
-                .max_encoding_message_size(n),
-        )
-        .add_service(server)
-        .serve_with_incoming_shutdown(
-            tonic::transport::server::TcpIncoming::from(listener).with_nodelay(Some(true)),
-            async move {
-                shutdown_signal().await;
-                tracing::info!("shutting down: deregistering and finishing the batch in flight");
-                let _ = stop_tx.send(true);
-                if let Some(r) = reg {
-                    let _ = tokio::time::timeout(Duration::from_secs(2), r).await;
-                }
-            },
-        )
-        .await?;
+        },
+    )
+    .await?;
     tracing::info!("worker stopped");
     Ok(())
 }
