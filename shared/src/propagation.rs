@@ -675,6 +675,18 @@ impl Simulator {
                 atm.density_scale_height_m,
             );
             let last_sample = have_last.then_some(&samples[cur ^ 1]);
+            // Mach number, dynamic pressure and heat rate at y: computed once for the guidance
+            // input, the trim and the first RK4 stage (the same expressions as in `eval_at`).
+            let v_y = kin_y.vel_m_s;
+            let flow_y = (
+                v_y / sound_y,
+                0.5 * rho_y * v_y * v_y,
+                if self.config.aerodynamics {
+                    heat_rate_w_m2(rho_y, v_y)
+                } else {
+                    0.0
+                },
+            );
             let needs_forces = guidance.needs_forces() || flags.on_ground || !have_last;
             let (forces, n_a_g, thrust_max_n, gravity_m_s2, q_pa, mach, qdot_w_m2, radius_m) =
                 if needs_forces {
@@ -685,6 +697,7 @@ impl Simulator {
                         &mut held,
                         flags.on_ground,
                         None,
+                        Some(flow_y),
                     );
                     if flags.on_ground && pre.lifts_off {
                         flags.on_ground = false;
@@ -705,8 +718,7 @@ impl Simulator {
                     // Forces of the previous guidance step (documented on GuidanceInput).
                     let prev = last_sample.copied().unwrap_or_default();
                     let r = R_E_M + sph.alt_m;
-                    let v = sph.vel_m_s;
-                    let q = 0.5 * rho_y * v * v;
+                    let (mach, q, qdot) = flow_y;
                     (
                         dynamics::BodyForces {
                             lift_n: prev.lift_n,
@@ -719,22 +731,20 @@ impl Simulator {
                         prev.thrust_n,
                         crate::env::constants::MU_M3_S2 / (r * r),
                         q,
-                        v / sound_y,
-                        if self.config.aerodynamics {
-                            heat_rate_w_m2(rho_y, v)
-                        } else {
-                            0.0
-                        },
+                        mach,
+                        qdot,
                         r,
                     )
                 };
+            // E_hat of y, for the guidance input and the sample (the same expression).
+            let e_hat_y = specific_energy_j_kg(sph.alt_m, sph.vel_m_s) / stop.e_final_j_kg;
             let input = GuidanceInput {
                 t_s: y.t_s,
                 dt_s: cfg.guidance_dt_s,
                 sph,
                 radius_m,
                 mass_kg: y.mass_kg,
-                e_hat: specific_energy_j_kg(sph.alt_m, sph.vel_m_s) / stop.e_final_j_kg,
+                e_hat: e_hat_y,
                 mach,
                 q_pa,
                 qdot_w_m2,
@@ -767,7 +777,7 @@ impl Simulator {
             self.trim_at(
                 &y,
                 &kin_y,
-                (rho_y, sound_y),
+                (flow_y.0, flow_y.1),
                 &cmd,
                 &mut held,
                 true,
@@ -789,8 +799,9 @@ impl Simulator {
                 &mut held,
                 flags.on_ground,
                 Some(engine_y),
+                Some(flow_y),
             );
-            samples[cur] = self.sample(&y, &sph, &held, &k1, stop, flags.on_ground);
+            samples[cur] = self.sample(&y, &sph, &held, &k1, e_hat_y, flags.on_ground);
             let sample = &samples[cur];
             if !sample.is_finite() {
                 let reason = format!("flight quantities are not finite at t = {:.3} s", y.t_s);
@@ -930,7 +941,8 @@ impl Simulator {
     ) -> Trajectory {
         let e = self.eval(&y, &mut held, flags.on_ground);
         let sph = dynamics::to_spherical(&y);
-        let s = self.sample(&y, &sph, &held, &e, stop, flags.on_ground);
+        let e_hat = specific_energy_j_kg(sph.alt_m, sph.vel_m_s) / stop.e_final_j_kg;
+        let s = self.sample(&y, &sph, &held, &e, e_hat, flags.on_ground);
         traj.final_state = y;
         traj.stop_reason = reason;
         if s.is_finite() {
@@ -988,7 +1000,9 @@ impl Simulator {
     /// Converts a command into held controls: phi / throttle factor, then trim.
     fn trim(&self, y: &State, cmd: &GuidanceCommand) -> Held {
         let kin = Kinematics::of(y);
-        let atm = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
+        let (rho, sound_m_s) = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
+        let v = kin.vel_m_s;
+        let (mach, q) = (v / sound_m_s, 0.5 * rho * v * v);
         let mut held = Held {
             alpha_rad: 0.0,
             elevon_deg: f64::NAN,
@@ -1005,12 +1019,13 @@ impl Simulator {
             phi_seg: None,
             engine_hint: 0,
         };
-        self.trim_at(y, &kin, atm, cmd, &mut held, false, &mut (0.0, 0.0));
+        self.trim_at(y, &kin, (mach, q), cmd, &mut held, false, &mut (0.0, 0.0));
         held
     }
 
-    /// [`trim`](Self::trim) with the kinematics and atmosphere of `y` already evaluated; the
-    /// thrust and fuel flow at `y` go to `engine_out` (reused by the first RK4 stage).
+    /// [`trim`](Self::trim) with the kinematics, Mach number and dynamic pressure of `y`
+    /// already evaluated (`v / a` and `0.5 rho v^2`, as in `eval_at`); the thrust and fuel
+    /// flow at `y` go to `engine_out` (reused by the first RK4 stage).
     ///
     /// The result is written into `held`. With `reuse`, `held` (the controls held so far) gives
     /// the Newton start (its elevon) and the engine's Mach hint, and everything that is a function of one input alone is taken from it when
@@ -1024,7 +1039,7 @@ impl Simulator {
         &self,
         y: &State,
         kin: &Kinematics,
-        (rho, sound_m_s): (f64, f64),
+        (mach, q): (f64, f64),
         cmd: &GuidanceCommand,
         held: &mut Held,
         reuse: bool,
@@ -1035,8 +1050,6 @@ impl Simulator {
             prev.map_or((f64::NAN, 0), |p| (p.elevon_deg, p.engine_hint));
         let same_alpha = prev.is_some_and(|p| p.alpha_rad.to_bits() == cmd.alpha_rad.to_bits());
         let v = kin.vel_m_s;
-        let mach = v / sound_m_s;
-        let q = 0.5 * rho * v * v;
         let (phi, factor) = match cmd.throttle {
             ThrottleCommand::Phi(p) => (p.max(0.0), 1.0),
             ThrottleCommand::ThrottleFactor(f) => (1.0, f.max(0.0)),
@@ -1131,10 +1144,13 @@ impl Simulator {
     fn eval(&self, y: &State, held: &mut Held, on_ground: bool) -> Eval {
         let kin = Kinematics::of(y);
         let atm = self.atmosphere.density_and_speed_of_sound(kin.alt_m);
-        self.eval_at(y, kin, atm, held, on_ground, None)
+        self.eval_at(y, kin, atm, held, on_ground, None, None)
     }
 
-    /// [`eval`](Self::eval) with the kinematics and atmosphere of `y` already evaluated.
+    /// [`eval`](Self::eval) with the kinematics and atmosphere of `y` already evaluated, and
+    /// optionally the thrust and fuel flow (`engine`) and the Mach number, dynamic pressure and
+    /// heat rate (`flow`, the values this function computes).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn eval_at(
         &self,
@@ -1144,10 +1160,21 @@ impl Simulator {
         held: &mut Held,
         on_ground: bool,
         engine: Option<(f64, f64)>,
+        flow: Option<(f64, f64, f64)>,
     ) -> Eval {
         let v = kin.vel_m_s;
-        let mach = v / sound_m_s;
-        let q = 0.5 * rho * v * v;
+        let (mach, q, qdot) = match flow {
+            Some(f) => f,
+            None => (
+                v / sound_m_s,
+                0.5 * rho * v * v,
+                if self.config.aerodynamics {
+                    heat_rate_w_m2(rho, v)
+                } else {
+                    0.0
+                },
+            ),
+        };
         let (lift, drag) = if self.config.aerodynamics {
             let (cl, cd) = self
                 .vehicle
@@ -1187,11 +1214,6 @@ impl Simulator {
             a += kin.r_hat * n;
             lifts_off = off;
         }
-        let qdot = if self.config.aerodynamics {
-            heat_rate_w_m2(rho, v)
-        } else {
-            0.0
-        };
         Eval {
             d: StateDerivative {
                 dr: y.v_m_s,
@@ -1225,7 +1247,7 @@ impl Simulator {
         sph: &SphericalState,
         held: &Held,
         e: &Eval,
-        stop: &StopConditions,
+        e_hat: f64,
         on_ground: bool,
     ) -> Sample {
         Sample {
@@ -1249,7 +1271,7 @@ impl Simulator {
             qdot_w_m2: e.qdot_w_m2,
             n_a_g: e.n_a_g,
             mass_kg: y.mass_kg,
-            e_hat: specific_energy_j_kg(sph.alt_m, sph.vel_m_s) / stop.e_final_j_kg,
+            e_hat,
             heat_load_j_m2: y.heat_load_j_m2,
             mach: e.mach,
             residual_moment_nm: held.residual_moment_nm,
