@@ -158,23 +158,27 @@ impl MomentPoly {
 }
 
 /// Elevon for a moment that is monotone over the limits: the unique root, or saturation at the
-/// end with the smaller |moment| when the root lies outside.
-fn solve_monotone(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool) {
+/// end with the smaller |moment| when the root lies outside. The solvers also return
+/// `m.eval(elevon) + offset` when they evaluated it at the returned deflection (the same
+/// expression, so the same bits), so that the residual need not be evaluated again.
+fn solve_monotone(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool, Option<f64>) {
     let (lo, hi) = (-ELEVON_MAX_DEG, ELEVON_MAX_DEG);
     let (f_lo, f_hi) = (m.eval(lo) + offset, m.eval(hi) + offset);
     if (f_lo < 0.0) == (f_hi < 0.0) && f_lo != 0.0 && f_hi != 0.0 {
-        return (if f_lo.abs() <= f_hi.abs() { lo } else { hi }, true);
+        return if f_lo.abs() <= f_hi.abs() {
+            (lo, true, Some(f_lo))
+        } else {
+            (hi, true, Some(f_hi))
+        };
     }
-    (
-        solve_bracketed_with(m, offset, lo, hi, f_lo, f_hi, guess),
-        false,
-    )
+    let (x, fx) = solve_bracketed_with(m, offset, lo, hi, f_lo, f_hi, guess);
+    (x, false, fx)
 }
 
 /// Elevon for a general moment polynomial: the 1-deg cell nearest to 0 deg that contains a sign
 /// change (negative side first on ties), refined by [`solve_bracketed`]; saturation at the end
 /// with the smaller |moment| when there is no sign change in [-20, 20] deg.
-fn solve_by_search(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool) {
+fn solve_by_search(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool, Option<f64>) {
     let f = |d: f64| m.eval(d) + offset;
     let n_half = ELEVON_MAX_DEG as i32; // 20 one-degree cells on each side
     let f_zero = f(0.0);
@@ -183,26 +187,28 @@ fn solve_by_search(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool) {
         let (lo, hi) = (-(k as f64) - 1.0, k as f64 + 1.0);
         let (f_lo, f_hi) = (f(lo), f(hi));
         if (f_lo <= 0.0) != (f_neg < 0.0) || f_lo == 0.0 || f_neg == 0.0 {
-            return (solve_bracketed(m, offset, lo, lo + 1.0, guess), false);
+            let (x, fx) = solve_bracketed(m, offset, lo, lo + 1.0, guess);
+            return (x, false, fx);
         }
         if (f_hi <= 0.0) != (f_pos < 0.0) || f_hi == 0.0 || f_pos == 0.0 {
-            return (solve_bracketed(m, offset, hi - 1.0, hi, guess), false);
+            let (x, fx) = solve_bracketed(m, offset, hi - 1.0, hi, guess);
+            return (x, false, fx);
         }
         f_neg = f_lo;
         f_pos = f_hi;
     }
-    let end = if f_neg.abs() <= f_pos.abs() {
-        -ELEVON_MAX_DEG
+    // f_neg = f(-20), f_pos = f(20) (the last k: -(19) - 1 and 19 + 1, exact).
+    if f_neg.abs() <= f_pos.abs() {
+        (-ELEVON_MAX_DEG, true, Some(f_neg))
     } else {
-        ELEVON_MAX_DEG
-    };
-    (end, true)
+        (ELEVON_MAX_DEG, true, Some(f_pos))
+    }
 }
 
 /// Root of `f` in [a, b] with f(a) f(b) <= 0: safeguarded Newton with bisection fallback,
 /// starting from `guess` when it lies strictly inside the bracket, else from the midpoint
 /// (0 deg for the full range).
-fn solve_bracketed(m: &MomentPoly, offset: f64, a: f64, b: f64, guess: f64) -> f64 {
+fn solve_bracketed(m: &MomentPoly, offset: f64, a: f64, b: f64, guess: f64) -> (f64, Option<f64>) {
     let (fa, fb) = (m.eval(a) + offset, m.eval(b) + offset);
     solve_bracketed_with(m, offset, a, b, fa, fb, guess)
 }
@@ -217,13 +223,13 @@ fn solve_bracketed_with(
     mut fa: f64,
     fb: f64,
     guess: f64,
-) -> f64 {
+) -> (f64, Option<f64>) {
     let f = |d: f64| m.eval(d) + offset;
     if fa == 0.0 {
-        return a;
+        return (a, Some(fa));
     }
     if fb == 0.0 {
-        return b;
+        return (b, Some(fb));
     }
     let mut x = if guess > a && guess < b {
         guess
@@ -233,7 +239,7 @@ fn solve_bracketed_with(
     for _ in 0..100 {
         let fx = f(x);
         if fx.abs() <= TRIM_TOL {
-            return x;
+            return (x, Some(fx));
         }
         if (fx < 0.0) == (fa < 0.0) {
             a = x;
@@ -252,7 +258,7 @@ fn solve_bracketed_with(
             break;
         }
     }
-    x
+    (x, None)
 }
 
 impl Vehicle {
@@ -365,7 +371,7 @@ impl Vehicle {
         }
 
         let offset = m_tvc / qsc;
-        let (elevon, saturated_elevon) = if moment.is_monotone_on_limits() {
+        let (elevon, saturated_elevon, f_elevon) = if moment.is_monotone_on_limits() {
             solve_monotone(&moment, offset, elevon_guess_deg)
         } else {
             solve_by_search(&moment, offset, elevon_guess_deg)
@@ -379,7 +385,7 @@ impl Vehicle {
             cd: c.cd,
             lift_n: qs * c.cl,
             drag_n: qs * c.cd,
-            residual_moment_nm: qsc * (moment.eval(elevon) + offset),
+            residual_moment_nm: qsc * f_elevon.unwrap_or_else(|| moment.eval(elevon) + offset),
             saturated_elevon,
             saturated_tvc,
         }
@@ -406,21 +412,21 @@ mod tests {
                     let poly = v.aero.elevon_poly(mach, alpha_deg);
                     let a = f64::to_radians(alpha_deg);
                     let m = MomentPoly::new(&poly, 3.5 / C_REF_M, a.cos(), a.sin());
-                    let (d2, s2) = solve_by_search(&m, offset, f64::NAN);
+                    let (d2, s2, _) = solve_by_search(&m, offset, f64::NAN);
                     for dg in [-0.7, 0.0, 0.2] {
-                        let (d3, s3) = solve_by_search(&m, offset, d2 + dg);
+                        let (d3, s3, _) = solve_by_search(&m, offset, d2 + dg);
                         assert_eq!(s2, s3, "M {mach} a {alpha_deg} o {offset} guess");
                         assert!((d3 - d2).abs() < 1e-6, "M {mach}: {d3} vs {d2}");
                     }
                     if m.is_monotone_on_limits() {
                         mono += 1;
-                        let (d1, s1) = solve_monotone(&m, offset, f64::NAN);
+                        let (d1, s1, _) = solve_monotone(&m, offset, f64::NAN);
                         assert_eq!(s1, s2, "M {mach} a {alpha_deg} o {offset}");
                         assert!(
                             (d1 - d2).abs() < 1e-6,
                             "M {mach} a {alpha_deg}: {d1} vs {d2}"
                         );
-                        let (d4, s4) = solve_monotone(&m, offset, d2 + 0.3);
+                        let (d4, s4, _) = solve_monotone(&m, offset, d2 + 0.3);
                         assert_eq!(s4, s2);
                         assert!((d4 - d2).abs() < 1e-6);
                     } else {
