@@ -92,10 +92,11 @@ def summary(rows, configs):
         "| configuration | seeds | evaluations per generation | final union HV mean (min-max) "
         f"| union HV at {budget} evaluations | "
         + " | ".join(f"evaluations to HV {lv}" for lv in LEVELS)
-        + " | feasible (final, mean) | mean island diversity | wall time mean (s) |"
+        + " | feasible (final, mean) | mean island diversity "
+        "| per island: final HV / diversity | wall time mean (s) |"
     )
     print(head)
-    print("|---" * (8 + len(LEVELS)) + "|")
+    print("|---" * (9 + len(LEVELS)) + "|")
     for c in configs:
         rs = [row for row in rows if row["config"] == c]
         finals = [row["r"]["hypervolume"] for row in rs]
@@ -113,12 +114,20 @@ def summary(rows, configs):
             reach.append(
                 f"{fmt(mean(es), '.0f')} ({len(es)}/{len(rs)})" if es else f"not reached (0/{len(rs)})"
             )
+        per_island = []
+        for k in range(max(len(row["r"].get("islands", [])) for row in rs)):
+            isl = [row["r"]["islands"][k] for row in rs if len(row["r"].get("islands", [])) > k]
+            per_island.append(
+                f"{k}: {fmt(mean([i.get('hypervolume') for i in isl]), '.4f')} / "
+                f"{fmt(mean([i.get('diversity') for i in isl]), '.4g')}"
+            )
         print(
             f"| {c} | {len(rs)} | {rs[0]['population']} | {fmt(mean(finals), '.4f')} "
             f"({fmt(min(finals), '.4f')}-{fmt(max(finals), '.4f')}) "
             f"| {fmt(mean(at_budget), '.4f')} | " + " | ".join(reach) + " "
             f"| {fmt(mean([row['feasible'] for row in rs]), '.1f')} "
             f"| {fmt(mean([row['diversity'] for row in rs]), '.4g')} "
+            f"| {'; '.join(per_island) or '–'} "
             f"| {fmt(mean([row['r']['wall_time_s'] for row in rs]), '.0f')} |"
         )
 

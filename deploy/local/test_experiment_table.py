@@ -17,7 +17,10 @@ def write_run(root, name, populations, history, wall):
         "hypervolume": history[-1][1],
         "reference_point": [1.0, 10.0],
         "objectives": ["f1", "f2"],
-        "islands": [{"population": p, "feasible": 1, "diversity": 0.5} for p in populations],
+        "islands": [
+            {"population": p, "feasible": 1, "diversity": 0.5 + k, "hypervolume": history[-1][1] - k}
+            for k, p in enumerate(populations)
+        ],
         "hypervolume_history": [{"generation": g, "union": hv} for g, hv in history],
         "migrations": [],
         "wall_time_s": wall,
@@ -43,7 +46,7 @@ def test_summary_compares_at_equal_evaluations(tmp_path):
         line.split("|")[1].strip(): [c.strip() for c in line.split("|")[1:-1]]
         for line in out.splitlines()
         if line.startswith("| ") and "evaluations" not in line and "configuration" not in line
-        and line.split("|")[2].strip().isdigit() and len(line.split("|")) > 12
+        and line.split("|")[2].strip().isdigit() and len(line.split("|")) > 13
     }
     assert "Equal budget = 500 evaluations" in out
     single, pair = rows["single"], rows["pair"]
@@ -55,11 +58,13 @@ def test_summary_compares_at_equal_evaluations(tmp_path):
     # HV 9.5: only seed 1, at generation 2 (300 evaluations).
     assert single[6] == "300 (1/2)"
     assert single[7] == "not reached (0/2)"
-    assert single[10] == "20"  # mean wall time
+    assert single[10] == "0: 9.5000 / 0.5"
+    assert single[11] == "20"  # mean wall time
     assert pair[2] == "200"
     assert pair[4] == "9.1000"  # generation 1 of the pair
     assert pair[5] == "400 (1/1)"  # HV 9.1 >= 9.0 at generation 1: 2 x 200 evaluations
     assert pair[7] == "600 (1/1)"  # HV 9.7 at generation 2
+    assert pair[10] == "0: 9.9000 / 0.5; 1: 8.9000 / 1.5"
     with open(os.path.join(root, "pair-1", "history.csv")) as f:
         lines = f.read().splitlines()
     assert lines[0] == "generation,union_hypervolume,feasible,mean_island_diversity"
