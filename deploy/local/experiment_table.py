@@ -183,9 +183,10 @@ def main():
     )
     print(
         "| configuration | seed | generations | union hypervolume | reference point "
-        "| feasible / population | mean island diversity | migrations | wall time (s) |"
+        "| feasible / population | mean island diversity | migrations | migrants accepted / offered "
+        "| wall time (s) |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for row in rows:
         r = row["r"]
         pop = row["population"]
@@ -193,7 +194,10 @@ def main():
             f"| {row['config']} | {row['seed']} | {r['generations']} | {fmt(r['hypervolume'])} "
             f"| [{', '.join(fmt(x, '.4g') for x in r['reference_point'])}] "
             f"| {row['feasible']} / {pop} | {fmt(row['diversity'], '.4g')} "
-            f"| {len(r.get('migrations', []))} | {r['wall_time_s']:.1f} |"
+            f"| {len(r.get('migrations', []))} "
+            f"| {sum(m.get('accepted', 0) for m in r.get('migrations', []))} / "
+            f"{sum(m.get('offered', 0) for m in r.get('migrations', []))} "
+            f"| {r['wall_time_s']:.1f} |"
         )
 
     configs = sorted({row["config"] for row in rows})
