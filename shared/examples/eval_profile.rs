@@ -8,7 +8,7 @@
 //!
 //! Every group also prints `evaluate hash`: an FNV-1a hash of the exact evaluations (the `Debug`
 //! form of every `Evaluation`: floats print round-trip exact, so equal hashes mean bit-identical
-//! results) and the median thread-CPU time per evaluation (Linux schedstat).
+//! results) and the mean and median thread-CPU time per evaluation (clock_gettime).
 //!
 //! Environment: `PROFILE_COUNT=N` keeps only the first N individuals; `PROFILE_ONLY_EVAL=1`
 //! only evaluates (no flights, no timing: for callgrind / perf) the individuals and, if
@@ -39,10 +39,34 @@ fn eval_hash(problem: &AscentProblem, xs: &[Vec<f64>]) -> u64 {
     h
 }
 
-/// On-CPU time of this thread (Linux schedstat), ns.
+/// On-CPU time of this thread, ns: `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` (Linux x86-64/
+/// aarch64), which brings the thread's run time up to date when read. (The first field of
+/// /proc/thread-self/schedstat, used before, is only updated at scheduler ticks, so a running
+/// thread reading it sees 4 ms steps at HZ = 250: its per-trajectory figures were quantised.)
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
 fn thread_cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock_id: i32, tp: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec of the C layout (two 64-bit fields on 64-bit
+    // Linux); clock_gettime only writes to it.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    (rc == 0).then(|| t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64)
+}
+
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+fn thread_cpu_ns() -> Option<u64> {
+    None
 }
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
