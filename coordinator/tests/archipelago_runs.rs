@@ -2,6 +2,9 @@
 //! (p2p/broadcast, preserve/evict, edge probabilities, best-kill) and whole in-process runs
 //! (`run_spec_in_process`, the e2e tests' reference), which must be reproducible for a seed.
 
+#[path = "../../tests/src/specs.rs"]
+mod specs;
+
 use ascent_coordinator::algo::{
     build, Algorithm, AlgorithmSpec, MigrationRate, Nsga2Params, ReplacementPolicy, SelectionPolicy,
 };
@@ -51,27 +54,12 @@ fn topologies_have_the_documented_edges() {
 
 /// Ring of three ZDT1 islands of different algorithms (the base of the validation cases).
 fn ring3(extra: &str, generations: u32) -> JobSpec {
-    from_toml(&format!(
-        r#"
-        seed = 11
-        reference_point = [11.0, 11.0]
-        [problem.benchmark]
-        name = "zdt1"
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 20
-        [[archipelago.islands]]
-        algorithm = "moead"
-        population = 21
-        [[archipelago.islands]]
-        algorithm = "nsga2-tabu"
-        population = 16
-        [archipelago]
-        topology = "ring"
-        {extra}
-        [stop]
-        generations = {generations}
-        "#
+    from_toml(&specs::zdt1_toml(
+        "seed = 11\nreference_point = [11.0, 11.0]",
+        0,
+        &[("nsga2", 20), ("moead", 21), ("nsga2-tabu", 16)],
+        &format!("[archipelago]\ntopology = \"ring\"\n{extra}"),
+        generations,
     ))
     .unwrap_or_else(|e| panic!("{e}"))
 }

@@ -4,6 +4,9 @@
 //! bit for bit; checkpoints of another format version or spec are refused; the size and write
 //! time of an ascent-job checkpoint (population 100) are printed.
 
+#[path = "../../tests/src/specs.rs"]
+mod specs;
+
 use ascent_coordinator::algo::Individual;
 use ascent_coordinator::archipelago::{
     apply_shrink, build_islands, key, migrate_islands, run_in_process, shrink_centre,
@@ -19,33 +22,25 @@ use ascent_shared::Bounds;
 /// with best-kill migration (so that refills are pending at barriers), and optionally a second
 /// stage at generation 4 with a bounds shrink.
 fn zdt1_job(shrink: &str, generations: u32) -> JobSpec {
-    from_toml(&format!(
-        r#"
-        seed = 77
-        [problem.benchmark]
-        name = "zdt1"
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 20
-        [[archipelago.islands]]
-        algorithm = "nsga2-tabu"
-        population = 16
-        [[archipelago.islands]]
-        algorithm = "moead"
-        population = 21
-        [archipelago]
-        topology = "ring"
-        migration = {{ interval = 2, migrants = 2, selection = "best-kill", replacement = "fair" }}
-        [[stages]]
-        start_generation = 0
-        objectives = ["f1", "f2"]
-        [[stages]]
-        start_generation = 4
-        objectives = ["f2", "f1"]
-        {shrink}
-        [stop]
-        generations = {generations}
-        "#
+    from_toml(&specs::zdt1_toml(
+        "seed = 77",
+        0,
+        &[("nsga2", 20), ("nsga2-tabu", 16), ("moead", 21)],
+        &format!(
+            r#"
+            [archipelago]
+            topology = "ring"
+            migration = {{ interval = 2, migrants = 2, selection = "best-kill", replacement = "fair" }}
+            [[stages]]
+            start_generation = 0
+            objectives = ["f1", "f2"]
+            [[stages]]
+            start_generation = 4
+            objectives = ["f2", "f1"]
+            {shrink}
+            "#
+        ),
+        generations,
     ))
     .expect("test spec")
 }
@@ -425,19 +420,7 @@ fn foreign_checkpoints_are_refused() {
     let e = Checkpoint::parse(&bytes[..bytes.len() / 2], "ck", &hash).unwrap_err();
     assert!(matches!(e, CheckpointError::Parse { .. }), "{e}");
     // A checkpoint of a spec with a different island layout does not fit.
-    let two = from_toml(
-        r#"
-        seed = 77
-        [problem.benchmark]
-        name = "zdt1"
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 20
-        [stop]
-        generations = 4
-        "#,
-    )
-    .expect("spec");
+    let two = from_toml(&specs::zdt1_toml("seed = 77", 0, &[("nsga2", 20)], "", 4)).expect("spec");
     let e = match ck.islands(&two.validate().expect("valid"), "ck") {
         Err(e) => e,
         Ok(_) => panic!("a checkpoint of another island layout was accepted"),

@@ -19,6 +19,9 @@ use std::time::{Duration, Instant};
 use tonic::transport::Channel;
 
 pub use ascent_coordinator::auth::AuthChannel;
+pub use specs::zdt1_toml;
+
+pub mod specs;
 
 /// `target/<profile>`: the directory of the test executable's `deps/` parent.
 pub fn bin_dir() -> PathBuf {

@@ -8,32 +8,20 @@
 use ascent_coordinator::archipelago::{run_spec_in_process, InProcessRun};
 use ascent_coordinator::jobs::front_hypervolume;
 use ascent_coordinator::spec::JobSpec;
-use ascent_e2e::{job, run_job, Cluster};
+use ascent_e2e::{job, run_job, zdt1_toml, Cluster};
 use ascent_proto::pb;
 
 fn ring3_zdt1(generations: u32) -> JobSpec {
-    job(&format!(
+    job(&zdt1_toml(
+        "name = \"e2e-ring3\"\nseed = 21\nreference_point = [11.0, 11.0]",
+        0,
+        &[("moead", 21), ("nsga2-tabu", 20), ("nsga2", 16)],
         r#"
-        name = "e2e-ring3"
-        seed = 21
-        reference_point = [11.0, 11.0]
-        [problem.benchmark]
-        name = "zdt1"
-        [[archipelago.islands]]
-        algorithm = "moead"
-        population = 21
-        [[archipelago.islands]]
-        algorithm = "nsga2-tabu"
-        population = 20
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 16
         [archipelago]
         topology = "ring"
-        migration = {{ interval = 3, migrants = 2, selection = "best", replacement = "fair" }}
-        [stop]
-        generations = {generations}
-        "#
+        migration = { interval = 3, migrants = 2, selection = "best", replacement = "fair" }
+        "#,
+        generations,
     ))
 }
 

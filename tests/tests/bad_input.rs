@@ -10,7 +10,7 @@
 //! and its processes are killed on drop.
 
 use ascent_coordinator::spec::{JobSpec, Topology};
-use ascent_e2e::{job, run_job, start_worker, Cluster};
+use ascent_e2e::{job, run_job, start_worker, zdt1_toml, Cluster};
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use std::future::Future;
@@ -31,18 +31,13 @@ async fn bounded<F: Future<Output = ()>>(f: F) {
 
 /// A small valid job: ZDT1 (30 variables), one NSGA-II island of 24, 5 generations.
 fn valid() -> JobSpec {
-    job(r#"
-        name = "bad-input-valid"
-        seed = 42
-        reference_point = [11.0, 11.0]
-        [problem.benchmark]
-        name = "zdt1"
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 24
-        [stop]
-        generations = 5
-        "#)
+    job(&zdt1_toml(
+        "name = \"bad-input-valid\"\nseed = 42\nreference_point = [11.0, 11.0]",
+        0,
+        &[("nsga2", 24)],
+        "",
+        5,
+    ))
 }
 
 /// The same job with two islands on a ring (for the migration cases).

@@ -17,7 +17,7 @@ use ascent_coordinator::jobs::{union_front, FAILED_RAW_VALUE};
 use ascent_coordinator::objective::compose_all;
 use ascent_coordinator::problem::build_problem;
 use ascent_coordinator::spec::JobSpec;
-use ascent_e2e::{bin, direct_run, job, run_job, start_worker, Cluster, Proc};
+use ascent_e2e::{bin, direct_run, job, run_job, start_worker, zdt1_toml, Cluster, Proc};
 use ascent_proto::pb;
 use std::io::BufRead;
 use std::process::{Command, Stdio};
@@ -47,22 +47,12 @@ fn zdt1_with(name: &str, generations: u32, seed: u64, x0_lower: f64, stages: &st
     } else {
         ""
     };
-    job(&format!(
-        r#"
-        name = "{name}"
-        seed = {seed}
-        {reference}
-        [problem.benchmark]
-        name = "zdt1"
-        dim = 30
-        {bounds}
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 40
-        {stages}
-        [stop]
-        generations = {generations}
-        "#
+    job(&zdt1_toml(
+        &format!("name = \"{name}\"\nseed = {seed}\n{reference}"),
+        30,
+        &[("nsga2", 40)],
+        &format!("{bounds}\n{stages}"),
+        generations,
     ))
 }
 

@@ -9,7 +9,7 @@
 //! restarted coordinator finds them without re-registration.
 
 use ascent_coordinator::spec::JobSpec;
-use ascent_e2e::{connect, job, run_job, start_worker, temp_dir, Proc};
+use ascent_e2e::{connect, job, run_job, start_worker, temp_dir, zdt1_toml, Proc};
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use std::path::{Path, PathBuf};
@@ -218,25 +218,14 @@ fn assert_same_run(resumed: &pb::JobResult, clean: &pb::JobResult) {
 /// Sync ZDT1 ring of three islands of different algorithms, with best-kill migration (refills
 /// pending at checkpoints) and a second stage that shrinks the bounds.
 fn ring3(generations: u32) -> JobSpec {
-    job(&format!(
+    job(&zdt1_toml(
+        "name = \"e2e-restart-ring3\"\nseed = 404\nreference_point = [11.0, 11.0]",
+        0,
+        &[("nsga2", 20), ("moead", 21), ("nsga2-tabu", 16)],
         r#"
-        name = "e2e-restart-ring3"
-        seed = 404
-        reference_point = [11.0, 11.0]
-        [problem.benchmark]
-        name = "zdt1"
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 20
-        [[archipelago.islands]]
-        algorithm = "moead"
-        population = 21
-        [[archipelago.islands]]
-        algorithm = "nsga2-tabu"
-        population = 16
         [archipelago]
         topology = "ring"
-        migration = {{ interval = 3, migrants = 2, selection = "best-kill", replacement = "fair" }}
+        migration = { interval = 3, migrants = 2, selection = "best-kill", replacement = "fair" }
         [[stages]]
         start_generation = 0
         objectives = ["f1", "f2"]
@@ -244,9 +233,8 @@ fn ring3(generations: u32) -> JobSpec {
         start_generation = 40
         objectives = ["f1", "f2"]
         shrink_bounds = 0.2
-        [stop]
-        generations = {generations}
-        "#
+        "#,
+        generations,
     ))
 }
 

@@ -11,7 +11,7 @@
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::{
     bin, connect_auth, direct_run, job, run_job, temp_dir, try_connect_auth, wait_for_workers_with,
-    ClientAuth, Proc,
+    zdt1_toml, ClientAuth, Proc,
 };
 use ascent_proto::pb;
 use std::path::PathBuf;
@@ -72,20 +72,12 @@ fn token_coordinator(dir: &Dir, extra: &[&str]) -> Proc {
 }
 
 fn zdt1(generations: u32) -> JobSpec {
-    job(&format!(
-        r#"
-        name = "e2e-security-zdt1"
-        seed = 5
-        reference_point = [11.0, 11.0]
-        [problem.benchmark]
-        name = "zdt1"
-        dim = 10
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 16
-        [stop]
-        generations = {generations}
-        "#
+    job(&zdt1_toml(
+        "name = \"e2e-security-zdt1\"\nseed = 5\nreference_point = [11.0, 11.0]",
+        10,
+        &[("nsga2", 16)],
+        "",
+        generations,
     ))
 }
 

@@ -9,7 +9,7 @@
 use ascent_coordinator::algo::pareto::dominates;
 use ascent_coordinator::jobs::front_hypervolume;
 use ascent_coordinator::spec::JobSpec;
-use ascent_e2e::{direct_run, job, run_job, start_worker, Cluster};
+use ascent_e2e::{direct_run, job, run_job, start_worker, zdt1_toml, Cluster};
 use ascent_proto::pb;
 
 fn front_f(r: &pb::JobResult) -> Vec<Vec<f64>> {
@@ -26,40 +26,22 @@ fn assert_non_dominated(r: &pb::JobResult) {
 }
 
 fn zdt1_nsga2(generations: u32, seed: u64) -> JobSpec {
-    job(&format!(
-        r#"
-        name = "e2e-zdt1"
-        seed = {seed}
-        reference_point = [11.0, 11.0]
-        [problem.benchmark]
-        name = "zdt1"
-        dim = 30
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 40
-        [stop]
-        generations = {generations}
-        "#
+    job(&zdt1_toml(
+        &format!("name = \"e2e-zdt1\"\nseed = {seed}\nreference_point = [11.0, 11.0]"),
+        30,
+        &[("nsga2", 40)],
+        "",
+        generations,
     ))
 }
 
 fn zdt1_moead(generations: u32) -> JobSpec {
-    job(&format!(
-        r#"
-        name = "e2e-zdt1-moead"
-        seed = 11
-        reference_point = [11.0, 11.0]
-        [problem.benchmark]
-        name = "zdt1"
-        [[archipelago.islands]]
-        algorithm = "moead"
-        population = 40
-        [[archipelago.islands]]
-        algorithm = "nsga2"
-        population = 20
-        [stop]
-        generations = {generations}
-        "#
+    job(&zdt1_toml(
+        "name = \"e2e-zdt1-moead\"\nseed = 11\nreference_point = [11.0, 11.0]",
+        0,
+        &[("moead", 40), ("nsga2", 20)],
+        "",
+        generations,
     ))
 }
 
