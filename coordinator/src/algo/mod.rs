@@ -384,6 +384,36 @@ pub(crate) fn check_vectors(fitness: &[Vec<f64>], n_obj: usize) -> Result<(), Al
     Ok(())
 }
 
+/// The checks of `replace_fitness` shared by the algorithms: no batch pending, one vector per
+/// population member (`population` long) or per member and archive member (`population +
+/// archive` long), at least 2 objectives (their count is that of the first vector; `n_obj` when
+/// `f` is empty), finite vectors of one length. Returns the objective count.
+pub(crate) fn check_replace_fitness(
+    pending: bool,
+    f: &[Vec<f64>],
+    population: usize,
+    archive: usize,
+    n_obj: usize,
+) -> Result<usize, AlgoError> {
+    if pending {
+        return Err(AlgoError::Busy("replace_fitness"));
+    }
+    if f.len() != population && f.len() != population + archive {
+        return Err(AlgoError::BatchLength {
+            expected: population,
+            got: f.len(),
+        });
+    }
+    let n_obj = f.first().map_or(n_obj, |v| v.len());
+    if n_obj < 2 {
+        return Err(AlgoError::InvalidObjectives(format!(
+            "replace_fitness needs at least 2 objectives, got {n_obj}"
+        )));
+    }
+    check_vectors(f, n_obj)?;
+    Ok(n_obj)
+}
+
 /// Checks the members of a restored state: decision vectors of the bounds' dimension and in
 /// bounds, finite fitness of `n_obj` objectives.
 pub(crate) fn check_state_members(

@@ -35,8 +35,8 @@ use super::params::{MoeadParams, WeightGeneration};
 use super::pareto::{crowding_distance, dominates};
 use super::weights::{self, decompose, grid_divisions};
 use super::{
-    check_fitness, check_migrants, check_state_members, check_state_vectors, check_vectors,
-    AlgoError, Algorithm, AlgorithmSpec, Individual, ReplacementPolicy,
+    check_fitness, check_migrants, check_state_members, check_state_vectors, AlgoError, Algorithm,
+    AlgorithmSpec, Individual, ReplacementPolicy,
 };
 use ascent_shared::Bounds;
 use rand::{Rng, SeedableRng};
@@ -572,23 +572,13 @@ impl Algorithm for Moead {
     }
 
     fn replace_fitness(&mut self, f: Vec<Vec<f64>>) -> Result<(), AlgoError> {
-        if self.pending.is_some() {
-            return Err(AlgoError::Busy("replace_fitness"));
-        }
-        let np = self.pop.len();
-        if f.len() != np && f.len() != np + self.ep.len() {
-            return Err(AlgoError::BatchLength {
-                expected: np,
-                got: f.len(),
-            });
-        }
-        let n_obj = f.first().map_or(self.n_obj, |v| v.len());
-        if n_obj < 2 {
-            return Err(AlgoError::InvalidObjectives(format!(
-                "replace_fitness needs at least 2 objectives, got {n_obj}"
-            )));
-        }
-        check_vectors(&f, n_obj)?;
+        let n_obj = super::check_replace_fitness(
+            self.pending.is_some(),
+            &f,
+            self.pop.len(),
+            self.ep.len(),
+            self.n_obj,
+        )?;
         let new_weights = if n_obj != self.n_obj {
             validate_population(&self.params, n_obj, self.pop_size)?;
             Some(weights::generate(

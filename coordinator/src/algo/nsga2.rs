@@ -58,8 +58,8 @@ use super::operators::{polynomial_mutation, random_vector, sbx, shuffle, tournam
 use super::params::{Nsga2Params, TabuParams};
 use super::pareto::{self, crowding_distance, select_best_n};
 use super::{
-    check_fitness, check_migrants, check_state_members, check_state_vectors, check_vectors,
-    AlgoError, Algorithm, AlgorithmSpec, Individual, ReplacementPolicy,
+    check_fitness, check_migrants, check_state_members, check_state_vectors, AlgoError, Algorithm,
+    AlgorithmSpec, Individual, ReplacementPolicy,
 };
 use ascent_shared::Bounds;
 use rand::{Rng, SeedableRng};
@@ -430,24 +430,13 @@ impl Algorithm for Nsga2 {
     }
 
     fn replace_fitness(&mut self, f: Vec<Vec<f64>>) -> Result<(), AlgoError> {
-        if self.pending.is_some() {
-            return Err(AlgoError::Busy("replace_fitness"));
-        }
-        let np = self.pop.len();
-        let full = np + self.tabu.len();
-        if f.len() != np && f.len() != full {
-            return Err(AlgoError::BatchLength {
-                expected: np,
-                got: f.len(),
-            });
-        }
-        let n_obj = f.first().map_or(self.n_obj, |v| v.len());
-        if n_obj < 2 {
-            return Err(AlgoError::InvalidObjectives(format!(
-                "replace_fitness needs at least 2 objectives, got {n_obj}"
-            )));
-        }
-        check_vectors(&f, n_obj)?;
+        let n_obj = super::check_replace_fitness(
+            self.pending.is_some(),
+            &f,
+            self.pop.len(),
+            self.tabu.len(),
+            self.n_obj,
+        )?;
         let mut it = f.into_iter();
         for ind in self.pop.iter_mut() {
             ind.f = it.next().expect("length checked");
