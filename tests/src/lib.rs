@@ -127,18 +127,10 @@ impl Proc {
         envs: &[(&str, &str)],
         lines: usize,
     ) -> (Proc, Vec<String>) {
-        let mut cmd = Command::new(bin(name));
-        cmd.args(args).arg("--print-address").env(
-            "RUST_LOG",
-            std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
-        );
-        for v in TOKEN_VARIABLES {
-            cmd.env_remove(v);
-        }
-        for (k, v) in envs {
-            cmd.env(k, v);
-        }
-        let mut child = cmd
+        let log = std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into());
+        let mut child = command(name, &log, envs)
+            .args(args)
+            .arg("--print-address")
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
@@ -190,6 +182,20 @@ impl Drop for Proc {
     }
 }
 
+/// `bin name` with `RUST_LOG=log`, without the token variables of this process's environment
+/// ([`TOKEN_VARIABLES`]), then with `envs`.
+pub fn command(name: &str, log: &str, envs: &[(&str, &str)]) -> Command {
+    let mut cmd = Command::new(bin(name));
+    cmd.env("RUST_LOG", log);
+    for v in TOKEN_VARIABLES {
+        cmd.env_remove(v);
+    }
+    for (k, v) in envs {
+        cmd.env(k, v);
+    }
+    cmd
+}
+
 /// A fresh temporary directory.
 pub fn temp_dir(tag: &str) -> PathBuf {
     static N: AtomicUsize = AtomicUsize::new(0);
@@ -223,6 +229,25 @@ pub fn start_worker(coordinator: Option<&str>, threads: usize) -> Proc {
         args.push(c.into());
     }
     Proc::spawn("ascent-worker", &args)
+}
+
+/// Starts a worker of one thread that registers with the coordinator at `url`, with `extra`
+/// flags and environment variables `envs` ([`Proc::spawn_with`]: token variables of this
+/// process are not passed on).
+pub fn start_worker_with(url: &str, extra: &[&str], envs: &[(&str, &str)]) -> Proc {
+    let args: Vec<String> = [
+        "--listen",
+        "127.0.0.1:0",
+        "--threads",
+        "1",
+        "--coordinator",
+        url,
+    ]
+    .iter()
+    .chain(extra)
+    .map(|s| s.to_string())
+    .collect();
+    Proc::spawn_with("ascent-worker", &args, envs, 1).0
 }
 
 impl Cluster {

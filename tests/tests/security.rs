@@ -10,12 +10,12 @@
 
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::{
-    bin, connect_auth, direct_run, job, run_job, temp_dir, try_connect_auth, wait_for_workers_with,
-    zdt1_toml, ClientAuth, Proc,
+    command, connect_auth, direct_run, job, run_job, start_worker_with, temp_dir, try_connect_auth,
+    wait_for_workers_with, zdt1_toml, AuthChannel, ClientAuth, Proc,
 };
 use ascent_proto::pb;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 const CLIENT_TOKEN: &str = "client-token-e2e-0123456789abcdef";
@@ -113,72 +113,78 @@ fn submit_req() -> pb::SubmitJobRequest {
     }
 }
 
+type Client = pb::coordinator_client::CoordinatorClient<AuthChannel>;
+
+/// A coordinator with both tokens ([`token_coordinator`]) in a fresh directory tagged `tag`,
+/// and a client of it that authenticates with `auth`.
+async fn token_client(tag: &str, auth: &ClientAuth) -> (Dir, Proc, Client) {
+    let dir = Dir::new(tag);
+    let co = token_coordinator(&dir, &[]);
+    let c = connect_auth(&co.url(), auth).await;
+    (dir, co, c)
+}
+
+/// The status of a call that must fail (`what`) with `code`.
+fn refused<T: std::fmt::Debug>(
+    r: Result<T, tonic::Status>,
+    code: tonic::Code,
+    what: &str,
+) -> tonic::Status {
+    let e = r.expect_err(what);
+    assert_eq!(e.code(), code, "{e:?}");
+    e
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn missing_token_is_unauthenticated() {
-    let dir = Dir::new("sec-missing");
-    let co = token_coordinator(&dir, &[]);
-    let mut c = connect_auth(&co.url(), &ClientAuth::default()).await;
-    let e = c.get_job(get_job_req()).await.expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::Unauthenticated, "{e:?}");
+    let (_dir, _co, mut c) = token_client("sec-missing", &ClientAuth::default()).await;
+    let unauthenticated = tonic::Code::Unauthenticated;
+    let e = refused(c.get_job(get_job_req()).await, unauthenticated, "refused");
     assert!(e.message().contains("authorization"), "{}", e.message());
-    let e = c.submit_job(submit_req()).await.expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::Unauthenticated, "{e:?}");
+    refused(c.submit_job(submit_req()).await, unauthenticated, "refused");
     // The worker methods too.
-    let e = c
-        .renew_lease(pb::RenewLeaseRequest {
-            address: "http://127.0.0.1:1".into(),
-        })
-        .await
-        .expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::Unauthenticated, "{e:?}");
+    let renew = pb::RenewLeaseRequest {
+        address: "http://127.0.0.1:1".into(),
+    };
+    refused(c.renew_lease(renew).await, unauthenticated, "refused");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn wrong_token_is_unauthenticated() {
-    let dir = Dir::new("sec-wrong");
-    let co = token_coordinator(&dir, &[]);
-    let mut c = connect_auth(
-        &co.url(),
-        &ClientAuth::token("not-the-token-0123456789abcdef"),
-    )
-    .await;
-    let e = c.get_job(get_job_req()).await.expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::Unauthenticated, "{e:?}");
+    let wrong = ClientAuth::token("not-the-token-0123456789abcdef");
+    let (_dir, co, mut c) = token_client("sec-wrong", &wrong).await;
+    let e = refused(
+        c.get_job(get_job_req()).await,
+        tonic::Code::Unauthenticated,
+        "refused",
+    );
     assert!(e.message().contains("authorization"), "{}", e.message());
     // The right token passes authentication and reaches the service (NOT_FOUND).
     let mut ok = connect_auth(&co.url(), &ClientAuth::token(CLIENT_TOKEN)).await;
-    let e = ok.get_job(get_job_req()).await.expect_err("unknown job");
-    assert_eq!(e.code(), tonic::Code::NotFound, "{e:?}");
+    let r = ok.get_job(get_job_req()).await;
+    refused(r, tonic::Code::NotFound, "unknown job");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn worker_token_on_submit_job_is_permission_denied() {
-    let dir = Dir::new("sec-worker-submit");
-    let co = token_coordinator(&dir, &[]);
-    let mut c = connect_auth(&co.url(), &ClientAuth::token(WORKER_TOKEN)).await;
-    let e = c.submit_job(submit_req()).await.expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::PermissionDenied, "{e:?}");
+    let auth = ClientAuth::token(WORKER_TOKEN);
+    let (_dir, _co, mut c) = token_client("sec-worker-submit", &auth).await;
+    let denied = tonic::Code::PermissionDenied;
+    let e = refused(c.submit_job(submit_req()).await, denied, "refused");
     assert!(e.message().contains("SubmitJob"), "{}", e.message());
-    let e = c
-        .list_jobs(pb::ListJobsRequest {})
-        .await
-        .expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::PermissionDenied, "{e:?}");
+    refused(c.list_jobs(pb::ListJobsRequest {}).await, denied, "refused");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn client_token_on_register_worker_is_permission_denied() {
-    let dir = Dir::new("sec-client-register");
-    let co = token_coordinator(&dir, &[]);
-    let mut c = connect_auth(&co.url(), &ClientAuth::token(CLIENT_TOKEN)).await;
-    let e = c
-        .register_worker(pb::RegisterWorkerRequest {
-            address: "http://127.0.0.1:1".into(),
-            threads: 1,
-        })
-        .await
-        .expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::PermissionDenied, "{e:?}");
+    let auth = ClientAuth::token(CLIENT_TOKEN);
+    let (_dir, _co, mut c) = token_client("sec-client-register", &auth).await;
+    let register = pb::RegisterWorkerRequest {
+        address: "http://127.0.0.1:1".into(),
+        threads: 1,
+    };
+    let r = c.register_worker(register).await;
+    let e = refused(r, tonic::Code::PermissionDenied, "refused");
     assert!(e.message().contains("RegisterWorker"), "{}", e.message());
     let ws = c
         .list_workers(pb::ListWorkersRequest {})
@@ -189,29 +195,12 @@ async fn client_token_on_register_worker_is_permission_denied() {
     assert!(ws.is_empty(), "nothing registered: {ws:?}");
 }
 
-// The coordinator sends the worker token on EvaluateBatch (dispatch.rs make_client wraps its
-// channel with `ascent_coordinator::auth::outbound_worker`).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn token_cluster_runs_zdt1_end_to_end() {
     let dir = Dir::new("sec-cluster");
     let co = token_coordinator(&dir, &[]);
     let wt = dir.file("w.token", WORKER_TOKEN).display().to_string();
-    let _w = Proc::spawn_with(
-        "ascent-worker",
-        &strings(&[
-            "--listen",
-            "127.0.0.1:0",
-            "--threads",
-            "1",
-            "--coordinator",
-            &co.url(),
-            "--worker-token-file",
-            &wt,
-        ]),
-        &[],
-        1,
-    )
-    .0;
+    let _w = start_worker_with(&co.url(), &["--worker-token-file", &wt], &[]);
     let mut c = connect_auth(&co.url(), &ClientAuth::token(CLIENT_TOKEN)).await;
     wait_for_workers_with(&mut c, 1).await;
     job_matches_direct_run(&mut c, &zdt1(5)).await;
@@ -222,11 +211,10 @@ async fn token_cluster_runs_zdt1_end_to_end() {
         .connect()
         .await
         .expect("connect worker");
-    let e = pb::evaluator_client::EvaluatorClient::new(ch)
+    let r = pb::evaluator_client::EvaluatorClient::new(ch)
         .evaluate_batch(pb::EvaluateBatchRequest::default())
-        .await
-        .expect_err("refused");
-    assert_eq!(e.code(), tonic::Code::Unauthenticated, "{e:?}");
+        .await;
+    refused(r, tonic::Code::Unauthenticated, "refused");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -236,32 +224,24 @@ async fn request_above_the_message_limit_is_out_of_range() {
     let mut c = connect_auth(&co.url(), &ClientAuth::default()).await;
     let mut spec = pb::JobSpec::from(&zdt1(2));
     spec.name = "x".repeat(8192);
-    let e = c
+    let r = c
         .submit_job(pb::SubmitJobRequest {
             spec: Some(spec),
             ..Default::default()
         })
-        .await
-        .expect_err("too large");
-    assert_eq!(e.code(), tonic::Code::OutOfRange, "{e:?}");
+        .await;
+    refused(r, tonic::Code::OutOfRange, "too large");
     // A request under the limit still reaches the service.
-    let e = c.get_job(get_job_req()).await.expect_err("unknown job");
-    assert_eq!(e.code(), tonic::Code::NotFound, "{e:?}");
+    let r = c.get_job(get_job_req()).await;
+    refused(r, tonic::Code::NotFound, "unknown job");
 }
 
 /// Runs `bin args` with `envs` (token variables of this process removed) and waits up to 20 s
 /// for it to exit; returns (exit code, stdout, stderr). A process still running is killed and
 /// reported as `None`.
 fn run_to_exit(name: &str, args: &[&str], envs: &[(&str, &str)]) -> (Option<i32>, String, String) {
-    let mut cmd = Command::new(bin(name));
-    cmd.args(args).env("RUST_LOG", "warn");
-    for v in ascent_e2e::TOKEN_VARIABLES {
-        cmd.env_remove(v);
-    }
-    for (k, v) in envs {
-        cmd.env(k, v);
-    }
-    let mut child = cmd
+    let mut child = command(name, "warn", envs)
+        .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -368,20 +348,7 @@ async fn tokens_are_read_from_files_and_from_the_environment() {
         1,
     );
     // A worker with its token in the environment registers.
-    let _w = Proc::spawn_with(
-        "ascent-worker",
-        &strings(&[
-            "--listen",
-            "127.0.0.1:0",
-            "--threads",
-            "1",
-            "--coordinator",
-            &co.url(),
-        ]),
-        &[("ASCENT_WORKER_TOKEN", WORKER_TOKEN)],
-        1,
-    )
-    .0;
+    let _w = start_worker_with(&co.url(), &[], &[("ASCENT_WORKER_TOKEN", WORKER_TOKEN)]);
     let mut c = connect_auth(&co.url(), &ClientAuth::token(CLIENT_TOKEN)).await;
     wait_for_workers_with(&mut c, 1).await;
     // The CLI: token from ASCENT_TOKEN, from --token-file, from ASCENT_TOKEN_FILE; none fails.
@@ -481,22 +448,7 @@ async fn tls_server_only_job_round_trip() {
     let [ca, cert, key, _, _] = write_pki(&dir, &p);
     let (co, _) = coordinator(&dir, &["--tls-cert", &cert, "--tls-key", &key], &[], 1);
     // The worker verifies the coordinator with --tls-ca; its own Evaluator stays plaintext.
-    let _w = Proc::spawn_with(
-        "ascent-worker",
-        &strings(&[
-            "--listen",
-            "127.0.0.1:0",
-            "--threads",
-            "1",
-            "--coordinator",
-            &https(&co),
-            "--tls-ca",
-            &ca,
-        ]),
-        &[],
-        1,
-    )
-    .0;
+    let _w = start_worker_with(&https(&co), &["--tls-ca", &ca], &[]);
     let auth = ClientAuth {
         tls_ca_pem: Some(p.ca.clone()),
         ..ClientAuth::default()
@@ -620,22 +572,22 @@ async fn health_answers_in_plaintext_without_a_token() {
     let ch = tonic::transport::Endpoint::from_shared(format!("http://{health_addr}"))
         .expect("url")
         .connect_lazy();
-    let e = pb::coordinator_client::CoordinatorClient::new(ch)
+    let r = pb::coordinator_client::CoordinatorClient::new(ch)
         .list_jobs(pb::ListJobsRequest {})
-        .await
-        .expect_err("not served on the health port");
-    assert_eq!(e.code(), tonic::Code::Unimplemented, "{e:?}");
+        .await;
+    refused(
+        r,
+        tonic::Code::Unimplemented,
+        "not served on the health port",
+    );
     // On the TLS port, health needs no token either, while the jobs do.
     let auth = ClientAuth {
         tls_ca_pem: Some(p.ca.clone()),
         ..ClientAuth::default()
     };
     let mut c = connect_auth(&https(&co), &auth).await;
-    let e = c
-        .list_jobs(pb::ListJobsRequest {})
-        .await
-        .expect_err("token");
-    assert_eq!(e.code(), tonic::Code::Unauthenticated);
+    let r = c.list_jobs(pb::ListJobsRequest {}).await;
+    refused(r, tonic::Code::Unauthenticated, "token");
     let tls = tonic::transport::ClientTlsConfig::new()
         .ca_certificate(tonic::transport::Certificate::from_pem(&p.ca));
     let ch = tonic::transport::Endpoint::from_shared(https(&co))
@@ -663,22 +615,7 @@ async fn worker_registers_again_after_the_coordinator_restarts() {
     let args = ["--client-token-file", &c, "--worker-token-file", &w];
     let (mut co, _) = coordinator(&dir, &args, &[], 1);
     let addr = co.addr.clone();
-    let _worker = Proc::spawn_with(
-        "ascent-worker",
-        &strings(&[
-            "--listen",
-            "127.0.0.1:0",
-            "--threads",
-            "1",
-            "--coordinator",
-            &co.url(),
-            "--worker-token-file",
-            &w,
-        ]),
-        &[],
-        1,
-    )
-    .0;
+    let _worker = start_worker_with(&co.url(), &["--worker-token-file", &w], &[]);
     let auth = ClientAuth::token(CLIENT_TOKEN);
     wait_for_workers_with(&mut connect_auth(&co.url(), &auth).await, 1).await;
     co.kill();
