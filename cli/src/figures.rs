@@ -141,15 +141,9 @@ fn leg_controls(
         .collect()
 }
 
-/// The controls of every leg of `flight` against E_hat (as in `controls-energy`), with the
-/// guidance nodes of `x` marked, each curve thinned to at most `max_points` points (nodes are
-/// kept). Used by `ascent reproduce`'s report.
-pub fn control_curves(
-    problem: &AscentProblem,
-    flight: &Flight,
-    x: Option<&[f64]>,
-    max_points: usize,
-) -> Vec<ControlCurve> {
+/// The controls of every leg of `flight` against E_hat (finite samples only), with the guidance
+/// nodes of `x` marked; a leg's curves are labelled with its phase when there are several legs.
+fn leg_curves(problem: &AscentProblem, flight: &Flight, x: Option<&[f64]>) -> Vec<ControlCurve> {
     let phase = problem.phase();
     let layouts = x.and_then(|x| leg_layouts(problem.config(), phase, x.len()).map(|l| (l, x)));
     let mut controls = Vec::new();
@@ -172,6 +166,19 @@ pub fn control_curves(
         };
         controls.extend(leg_controls(&leg_samples, layout, &suffix));
     }
+    controls
+}
+
+/// The controls of every leg of `flight` against E_hat (as in `controls-energy`), with the
+/// guidance nodes of `x` marked, each curve thinned to at most `max_points` points (nodes are
+/// kept). Used by `ascent reproduce`'s report.
+pub fn control_curves(
+    problem: &AscentProblem,
+    flight: &Flight,
+    x: Option<&[f64]>,
+    max_points: usize,
+) -> Vec<ControlCurve> {
+    let mut controls = leg_curves(problem, flight, x);
     if max_points >= 2 {
         for c in &mut controls {
             let n = c.1.len();
@@ -235,27 +242,7 @@ pub fn trajectory_figures(
     )?;
     written.push(p);
 
-    let layouts = x.and_then(|x| leg_layouts(problem.config(), phase, x.len()).map(|l| (l, x)));
-    let mut controls = Vec::new();
-    for (k, leg) in flight.legs.iter().enumerate() {
-        let leg_samples: Vec<&Sample> = leg
-            .trajectory
-            .samples
-            .iter()
-            .filter(|s| s.is_finite())
-            .collect();
-        let layout = layouts.as_ref().and_then(|(ls, x)| {
-            ls.get(k)
-                .filter(|(p, _, _)| *p == leg.phase)
-                .map(|(_, l, off)| (l, &x[*off..*off + l.dim()]))
-        });
-        let suffix = if flight.legs.len() > 1 {
-            format!(", {}", phase_name(leg.phase))
-        } else {
-            String::new()
-        };
-        controls.extend(leg_controls(&leg_samples, layout, &suffix));
-    }
+    let controls = leg_curves(problem, flight, x);
     let p = dir.join(format!("controls-energy.{ext}"));
     ascent_plots::controls_vs_energy(&p, &title("Controls against E_hat"), &controls, fmt)?;
     written.push(p);

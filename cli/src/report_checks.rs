@@ -414,6 +414,32 @@ fn compare(a: &[&RunView], b: &[&RunView]) -> Verdict {
     }
 }
 
+/// The check of the runs `a` against the runs `b` ([`compare`]); the detail is `not_run` when
+/// either group is empty, else both groups' [`share_line`]s (under their labels) and what
+/// Confirmed means: a higher share of good runs `with` (ties: lower mean f[2]).
+fn group_check(
+    title: String,
+    (label_a, a): (&str, &[&RunView]),
+    (label_b, b): (&str, &[&RunView]),
+    not_run: String,
+    with: &str,
+) -> Check {
+    let verdict = compare(a, b);
+    Check {
+        title,
+        verdict,
+        detail: if verdict == Verdict::NotRun {
+            not_run
+        } else {
+            format!(
+                "{}; {}. Confirmed means a higher share of good runs with {with} (ties: lower mean f[2]).",
+                share_line(label_a, a),
+                share_line(label_b, b)
+            )
+        },
+    }
+}
+
 fn uses_law(r: &RunView) -> bool {
     r.run
         .spec
@@ -436,24 +462,18 @@ pub fn check_tvc(v: &Views) -> Check {
     });
     let thr = cases_with(v, |c| id_lc(c).starts_with("thr-s"));
     let (a, b) = (runs_of(v, &tvc), runs_of(v, &thr));
-    let verdict = compare(&a, &b);
-    Check {
+    let not_run = format!(
+        "stored runs: TVC-S1..S3 {}, Thr-S1..S4 {}",
+        a.len(),
+        b.len()
+    );
+    group_check(
         title,
-        verdict,
-        detail: if verdict == Verdict::NotRun {
-            format!(
-                "stored runs: TVC-S1..S3 {}, Thr-S1..S4 {}",
-                a.len(),
-                b.len()
-            )
-        } else {
-            format!(
-                "{}; {}. Confirmed means a higher share of good runs with TVC (ties: lower mean f[2]).",
-                share_line("TVC-S1..S3", &a),
-                share_line("Thr-S1..S4", &b)
-            )
-        },
-    }
+        ("TVC-S1..S3", &a),
+        ("Thr-S1..S4", &b),
+        not_run,
+        "TVC",
+    )
 }
 
 /// The throttle law helps keep feasibility (section 7.3).
@@ -468,24 +488,18 @@ pub fn check_throttle_law(v: &Views) -> Check {
     });
     let runs = runs_of(v, &cases);
     let (law, nolaw): (Vec<&RunView>, Vec<&RunView>) = runs.into_iter().partition(|r| uses_law(r));
-    let verdict = compare(&law, &nolaw);
-    Check {
+    let not_run = format!(
+        "stored runs with the throttle law {}, without {}",
+        law.len(),
+        nolaw.len()
+    );
+    group_check(
         title,
-        verdict,
-        detail: if verdict == Verdict::NotRun {
-            format!(
-                "stored runs with the throttle law {}, without {}",
-                law.len(),
-                nolaw.len()
-            )
-        } else {
-            format!(
-                "{}; {}. Confirmed means a higher share of good runs with the law (ties: lower mean f[2]).",
-                share_line("with the throttle law", &law),
-                share_line("without", &nolaw)
-            )
-        },
-    }
+        ("with the throttle law", &law),
+        ("without", &nolaw),
+        not_run,
+        "the law",
+    )
 }
 
 /// The standard run: n = 100, 500 generations, one island, two workers, <= 3 minutes.
