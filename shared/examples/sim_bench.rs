@@ -12,9 +12,11 @@
 //! reference runs of every phase, and every parameter set of Table 4.1 in every phase at
 //! deterministic pseudo-random decision vectors. Compare the output before and after a change.
 
+mod common;
 use ascent_shared::ascent::{AscentConfig, AscentProblem};
 use ascent_shared::propagation::{fly_reference, Phase, PropagationConfig, Simulator};
 use ascent_shared::Problem;
+use common::thread_cpu_ns;
 use std::time::Instant;
 
 const BENCH_X_JSON: &str = include_str!("../data/bench_x.json");
@@ -30,36 +32,6 @@ fn fnv(s: &str) -> u64 {
 
 fn bench_x() -> Vec<f64> {
     serde_json::from_str(BENCH_X_JSON).expect("bench_x.json is a JSON array of numbers")
-}
-
-/// On-CPU time of this thread, ns: `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` (Linux x86-64/
-/// aarch64), which brings the thread's run time up to date when read. (The first field of
-/// /proc/thread-self/schedstat, used before, is only updated at scheduler ticks, so a running
-/// thread reading it sees 4 ms steps at HZ = 250: its per-trajectory figures were quantised.)
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
-fn thread_cpu_ns() -> Option<u64> {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock_id: i32, tp: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut t = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `t` is a valid, writable timespec of the C layout (two 64-bit fields on 64-bit
-    // Linux); clock_gettime only writes to it.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    (rc == 0).then(|| t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64)
-}
-
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
-fn thread_cpu_ns() -> Option<u64> {
-    None
 }
 
 fn median(v: &mut [f64]) -> f64 {
