@@ -1138,6 +1138,15 @@ fn section_times(ctx: &Ctx) -> String {
             f64::NAN
         };
         let th = case.and_then(|c| thesis_cpu_s(c, r.seed_no));
+        let (wall, per500, ratio) = match &r.run.shared_from {
+            // The wall time is that of the case that ran the computation.
+            Some(from) => (format!("run of {from}"), "–".into(), "–".into()),
+            None => (
+                num(r.run.wall_time_s, 1),
+                num(per500, 0),
+                th.map_or("–".into(), |t| format!("{:.0}x", t / per500)),
+            ),
+        };
         s.push_str(&row(&[
             r.run.case.clone(),
             r.seed_no.to_string(),
@@ -1145,17 +1154,18 @@ fn section_times(ctx: &Ctx) -> String {
             pop.to_string(),
             r.run.spec.archipelago.islands.len().to_string(),
             r.run.evaluations.to_string(),
-            num(r.run.wall_time_s, 1),
-            num(per500, 0),
+            wall,
+            per500,
             opt(th, 0),
-            th.map_or("–".into(), |t| format!("{:.0}x", t / per500)),
+            ratio,
         ]));
     }
     s.push('\n');
     s.push_str(
         "\"wall per 500 gen\" scales a shortened run linearly to the thesis's 500 generations \
          (trajectory lengths change as the population converges, so it is an estimate; only \
-         runs of 500 generations measure it).\n\n",
+         runs of 500 generations measure it). \"run of X\": the case submits the same computation \
+         as case X (the same job spec but for its name), so X's run is stored for both.\n\n",
     );
     s
 }
@@ -1325,6 +1335,7 @@ mod tests {
             load_end: Some(1.5),
             workers: 2,
             coordinator: "local".into(),
+            shared_from: None,
         }
     }
 

@@ -514,7 +514,13 @@ pub fn check_standard_time(v: &Views) -> Check {
         "A standard run (n = 100, 500 generations, one island, two workers) takes ≤ 3 minutes; the thesis needed {}",
         th_h.map_or("~25 CPU-hours (catalogue gives no figure)".into(), |h| format!("~{h} CPU-hours"))
     );
-    let all: Vec<&RunView> = v.views.values().flatten().collect();
+    // A shared run is counted once, under the case that ran it.
+    let all: Vec<&RunView> = v
+        .views
+        .values()
+        .flatten()
+        .filter(|r| r.run.shared_from.is_none())
+        .collect();
     let std: Vec<&&RunView> = all
         .iter()
         .filter(|r| {

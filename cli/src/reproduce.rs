@@ -9,6 +9,9 @@
 //! * Resumable: every ended job is stored as `DIR/runs/<case>-<seed>/result.json` with the hash of
 //!   the submitted spec ([`spec_hash`]). A rerun skips jobs whose stored result succeeded with
 //!   the same hash; a changed spec (catalogue edit, other generations) is run again.
+//! * Shared runs: cases that submit the same computation (the same spec but for its `name`,
+//!   [`compute_hash`], e.g. CH2, Thr-S1 and CN3.8 all fly `ch2.toml`) are run once per seed; the
+//!   others store a copy marked `shared_from` with the case that ran it.
 //! * The report ([`crate::report`]) is regenerated from whatever is stored, after every run and
 //!   with `--report-only`.
 //!
@@ -249,6 +252,8 @@ pub struct PlannedJob {
     pub seed: u64,
     pub spec: JobSpec,
     pub hash: String,
+    /// [`compute_hash`] of the spec: equal for cases that run the same computation.
+    pub compute_hash: String,
 }
 
 pub fn run_key(case: &str, seed: u64) -> String {
@@ -370,11 +375,13 @@ pub fn plan_job(cat: &Catalogue, case: &Case, seed: u64, quick: bool) -> Result<
     job.validate()
         .map_err(|e| anyhow!("case {}: {}: {e}", case.id, path.display()))?;
     let hash = spec_hash(&job)?;
+    let compute_hash = compute_hash(&job)?;
     Ok(PlannedJob {
         case: case.id.clone(),
         seed,
         spec: job,
         hash,
+        compute_hash,
     })
 }
 
@@ -427,6 +434,15 @@ pub fn spec_hash(job: &JobSpec) -> Result<String> {
     let mut s = String::new();
     canonical_json(&v, &mut s);
     Ok(format!("fnv1a64:{:016x}", fnv1a64(s.as_bytes())))
+}
+
+/// Hash of what a spec computes: [`spec_hash`] of the spec with its `name` cleared. The name
+/// only labels the job (logs, run directory); two specs with the same compute hash give the same
+/// result bit for bit.
+pub fn compute_hash(job: &JobSpec) -> Result<String> {
+    let mut j = job.clone();
+    j.name.clear();
+    spec_hash(&j)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -501,6 +517,10 @@ pub struct StoredRun {
     /// `local` (started by `ascent reproduce`) or the coordinator URL.
     #[serde(default)]
     pub coordinator: String,
+    /// The case whose run this is a copy of (the same computation, [`compute_hash`]); None when
+    /// this case ran it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shared_from: Option<String>,
 }
 
 impl StoredRun {
@@ -569,7 +589,22 @@ impl StoredRun {
             load_end: None,
             workers: 0,
             coordinator: String::new(),
+            shared_from: None,
         }
+    }
+
+    /// A copy of this run stored for `job`, another case with the same computation.
+    pub fn shared_as(&self, job: &PlannedJob) -> StoredRun {
+        let mut r = self.clone();
+        r.case = job.case.clone();
+        r.spec = job.spec.clone();
+        r.spec_hash = job.hash.clone();
+        r.shared_from = Some(
+            self.shared_from
+                .clone()
+                .unwrap_or_else(|| self.case.clone()),
+        );
+        r
     }
 }
 
@@ -635,6 +670,8 @@ pub enum Plan {
     Changed { stored_hash: String },
     /// The stored run did not succeed.
     Retry { state: String },
+    /// Not stored for this case, but another case's stored run is the same computation.
+    Share { from: String },
 }
 
 /// Decides whether `job` must run, from what is stored under `out`.
@@ -647,6 +684,28 @@ pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
         Some(r) if !r.succeeded() => Plan::Retry { state: r.state },
         Some(_) => Plan::Reuse,
     })
+}
+
+/// A succeeded stored run of another case that is the same computation as `job` (same seed,
+/// same [`compute_hash`]), searched in `stored`.
+pub fn find_shared<'a>(stored: &'a [StoredRun], job: &PlannedJob) -> Option<&'a StoredRun> {
+    stored.iter().find(|r| {
+        r.case != job.case
+            && r.seed == job.seed
+            && r.succeeded()
+            && compute_hash(&r.spec).is_ok_and(|h| h == job.compute_hash)
+    })
+}
+
+/// Stores for `job` the copy of a shared run found in `stored`; returns the case it came from.
+pub fn store_shared(out: &Path, stored: &[StoredRun], job: &PlannedJob) -> Result<Option<String>> {
+    let Some(src) = find_shared(stored, job) else {
+        return Ok(None);
+    };
+    let copy = src.shared_as(job);
+    let from = copy.shared_from.clone();
+    write_stored(out, &copy)?;
+    Ok(from)
 }
 
 /// Every stored result under `DIR/runs` (unreadable ones are reported and skipped).
@@ -971,11 +1030,23 @@ fn run_jobs(
         let mut progress = RunProgress::new(jobs.len());
         let mut done = 0;
         let mut failed = Vec::new();
+        // The runs of this invocation, for cases that share their computation.
+        let mut ran: Vec<StoredRun> = Vec::new();
         for (k, job) in jobs.iter().enumerate() {
             // Another invocation on the same DIR may have stored it meanwhile.
             if plan_for(out, job)? == Plan::Reuse {
                 progress.end_job(format!(
                     "[{}/{}] {} seed {}: stored meanwhile, reused",
+                    k + 1,
+                    jobs.len(),
+                    job.case,
+                    job.seed
+                ));
+                continue;
+            }
+            if let Some(from) = store_shared(out, &ran, job)? {
+                progress.end_job(format!(
+                    "[{}/{}] {} seed {}: the same computation as {from}, its run stored as shared",
                     k + 1,
                     jobs.len(),
                     job.case,
@@ -1017,6 +1088,7 @@ fn run_jobs(
                 path.display()
             ));
             done += 1;
+            ran.push(stored);
         }
         progress.finish();
         if !failed.is_empty() {
@@ -1052,8 +1124,21 @@ pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
     }
     let mut to_run = Vec::new();
     let mut reused = 0;
+    let mut shared = 0;
+    let stored = if planned.is_empty() {
+        Vec::new()
+    } else {
+        load_all_stored(&a.out)
+    };
     for j in &planned {
-        let p = plan_for(&a.out, j)?;
+        let mut p = plan_for(&a.out, j)?;
+        if p != Plan::Reuse {
+            if let Some(src) = find_shared(&stored, j) {
+                p = Plan::Share {
+                    from: src.case.clone(),
+                };
+            }
+        }
         if a.dry_run {
             eprintln!(
                 "{:<14} seed {:>10}: {:>4} generations, {} -> {:?}",
@@ -1062,17 +1147,37 @@ pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
         }
         match p {
             Plan::Reuse => reused += 1,
+            Plan::Share { from } => {
+                if !a.dry_run && !a.report_only {
+                    store_shared(&a.out, &stored, j)?;
+                    eprintln!(
+                        "{} seed {}: the same computation as {from}, its run stored as shared",
+                        j.case, j.seed
+                    );
+                }
+                shared += 1;
+            }
             _ => to_run.push(j),
         }
     }
     if let Some(m) = a.max_jobs {
-        to_run.truncate(m);
+        // Count computations: a case sharing an earlier one's computation costs nothing.
+        let mut seen: Vec<(u64, &str)> = Vec::new();
+        to_run.retain(|j| {
+            let key = (j.seed, j.compute_hash.as_str());
+            if seen.contains(&key) {
+                return seen.len() <= m;
+            }
+            seen.push(key);
+            seen.len() <= m
+        });
     }
     if a.dry_run {
         eprintln!(
-            "{} jobs selected: {} stored and reused, {} to run",
+            "{} jobs selected: {} stored and reused, {} shared with another case's run, {} to run",
             planned.len(),
             reused,
+            shared,
             to_run.len()
         );
         return Ok(());
@@ -1081,10 +1186,11 @@ pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
     let mut ran = 0;
     if !a.report_only {
         eprintln!(
-            "reproduce: {} jobs selected, {} reused from {}, {} to run",
+            "reproduce: {} jobs selected, {} reused from {}, {} shared with another case's run, {} to run",
             planned.len(),
             reused,
             runs_dir(&a.out).display(),
+            shared,
             to_run.len()
         );
         match run_jobs(
@@ -1248,6 +1354,67 @@ generations = 500
         assert_eq!(back.individuals[0].raw, vec![0.25, 0.5]);
         assert!(back.individuals[0].f[1].is_nan());
         assert_eq!(load_all_stored(&out).len(), 1);
+    }
+
+    /// Cases whose files hold the same job (CH2, Thr-S1 and CN3.8 all fly `ch2.toml`) have
+    /// different spec hashes (the name differs) but one compute hash; a stored run of one is
+    /// found for the other at the same seed only, and its copy names where it came from.
+    #[test]
+    fn cases_with_the_same_computation_share_one_run() {
+        let t = TempDir::new("share");
+        let other_job = ACC_JOB.replace("population = 100", "population = 104");
+        assert_ne!(other_job, ACC_JOB);
+        let cat = catalogue_in(
+            &t.0,
+            &[
+                ("CH2", "ch2.toml", "constraint-handling", ACC_JOB),
+                ("Thr-S1", "ch2.toml", "control-parameters", ACC_JOB),
+                ("CN3.8", "ch2.toml", "control-nodes", ACC_JOB),
+                ("CN2.6", "other.toml", "control-nodes", &other_job),
+            ],
+        );
+        let out = t.0.join("out");
+        let plan =
+            |id: &str, seed: u64| plan_job(&cat, cat.case(id).unwrap(), seed, false).unwrap();
+        let ch2 = plan("CH2", THESIS_SEEDS[0]);
+        let thr = plan("Thr-S1", THESIS_SEEDS[0]);
+        assert_ne!(ch2.hash, thr.hash);
+        assert_eq!(ch2.compute_hash, thr.compute_hash);
+        assert_ne!(
+            plan("CN2.6", THESIS_SEEDS[0]).compute_hash,
+            ch2.compute_hash
+        );
+
+        let mut src = stored_for(&ch2, pb::JobState::Succeeded);
+        src.wall_time_s = 12.5;
+        write_stored(&out, &src).unwrap();
+        let stored = load_all_stored(&out);
+        // Not the case itself, not another seed, not another computation.
+        assert!(find_shared(&stored, &ch2).is_none());
+        assert!(find_shared(&stored, &plan("Thr-S1", THESIS_SEEDS[1])).is_none());
+        assert!(find_shared(&stored, &plan("CN2.6", THESIS_SEEDS[0])).is_none());
+        assert_eq!(find_shared(&stored, &thr).unwrap().case, "CH2");
+
+        assert_eq!(
+            store_shared(&out, &stored, &thr).unwrap().as_deref(),
+            Some("CH2")
+        );
+        let copy = read_stored(&stored_path(&out, "Thr-S1", THESIS_SEEDS[0]))
+            .unwrap()
+            .unwrap();
+        assert_eq!(copy.case, "Thr-S1");
+        assert_eq!(copy.spec_hash, thr.hash);
+        assert_eq!(copy.spec.name, thr.spec.name);
+        assert_eq!(copy.shared_from.as_deref(), Some("CH2"));
+        assert_eq!(copy.wall_time_s, 12.5);
+        assert_eq!(copy.individuals.len(), src.individuals.len());
+        // Now reused as is; a copy of a copy names the case that ran it.
+        assert_eq!(plan_for(&out, &thr).unwrap(), Plan::Reuse);
+        let cn38 = plan("CN3.8", THESIS_SEEDS[0]);
+        assert_eq!(copy.shared_as(&cn38).shared_from.as_deref(), Some("CH2"));
+        // A failed run is not shared.
+        let failed = vec![stored_for(&ch2, pb::JobState::Failed)];
+        assert!(find_shared(&failed, &thr).is_none());
     }
 
     /// The hash ignores key order of free-form tables and changes with any field.
