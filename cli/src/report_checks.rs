@@ -51,9 +51,19 @@ fn id_lc(c: &Case) -> String {
     c.id.to_ascii_lowercase()
 }
 
-/// Runs of a set of cases, flattened.
+/// Runs of a set of cases, flattened, each computation once: a run shared by several of the
+/// cases (the same job file, `shared_from`) is counted once, so that a statistic over the cases
+/// does not weigh it twice.
 fn runs_of<'v, 'a>(v: &Views<'v, 'a>, cases: &[&Case]) -> Vec<&'v RunView<'a>> {
-    cases.iter().flat_map(|c| v.runs(&c.id).iter()).collect()
+    let mut seen = std::collections::BTreeSet::new();
+    cases
+        .iter()
+        .flat_map(|c| v.runs(&c.id).iter())
+        .filter(|r| {
+            let origin = r.run.shared_from.as_deref().unwrap_or(&r.run.case);
+            seen.insert((origin.to_string(), r.run.seed))
+        })
+        .collect()
 }
 
 fn good_count(runs: &[&RunView]) -> (usize, usize) {
@@ -531,6 +541,19 @@ pub fn check_standard_time(v: &Views) -> Check {
                 && r.run.workers >= 2
         })
         .collect();
+    // Runs measured while the machine was busy with other work measure the load as well.
+    let busy = std.iter().filter(|r| r.run.shared_machine()).count();
+    let std: Vec<&&RunView> = std
+        .into_iter()
+        .filter(|r| !r.run.shared_machine())
+        .collect();
+    let busy_note = if busy > 0 {
+        format!(
+            " ({busy} more standard runs are left out: they ran at a 1-minute load above their workers + 0.5, on a machine busy with other work; the wall-time table lists them with their loads)"
+        )
+    } else {
+        String::new()
+    };
     if std.is_empty() {
         // Estimate from shortened single-island n = 100 runs.
         let est: Vec<f64> = all
@@ -558,7 +581,7 @@ pub fn check_standard_time(v: &Views) -> Check {
         return Check {
             title,
             verdict: Verdict::NotRun,
-            detail,
+            detail: detail + &busy_note,
         };
     }
     let mut w: Vec<f64> = std.iter().map(|r| r.run.wall_time_s).collect();
@@ -572,11 +595,47 @@ pub fn check_standard_time(v: &Views) -> Check {
     } else {
         Verdict::Mixed
     };
+    // Where the time goes: the cost of an evaluation on a worker, and how long the final
+    // populations fly (the simulator's cost is proportional to the flight time).
+    let mut per_eval: Vec<f64> = std
+        .iter()
+        .filter(|r| r.run.evaluations > 0)
+        .map(|r| 1e3 * r.run.wall_time_s * r.run.workers as f64 / r.run.evaluations as f64)
+        .collect();
+    per_eval.sort_by(f64::total_cmp);
+    let mut t_f: Vec<f64> = std
+        .iter()
+        .flat_map(|r| r.run.individuals.iter().map(|i| r.run.raw(i, "t_f_s")))
+        .filter(|t| t.is_finite())
+        .collect();
+    t_f.sort_by(f64::total_cmp);
+    let mut why = String::new();
+    if let (Some(lo), Some(hi)) = (per_eval.first(), per_eval.last()) {
+        why.push_str(&format!(
+            ". Where the time goes: {}..{} ms of wall time per evaluation per worker (wall x workers / evaluations; the workers are the bottleneck)",
+            num(*lo, 1),
+            num(*hi, 1)
+        ));
+        if !t_f.is_empty() {
+            let med_t = t_f[t_f.len() / 2];
+            why.push_str(&format!(
+                "; the final populations fly a median {} s",
+                num(med_t, 0)
+            ));
+            if let Some(tr) = v.cat.thesis_f64("test_flight_time_s") {
+                why.push_str(&format!(
+                    ", {:.2} times the {} s of the thesis's acceleration test trajectory (Appendix B, Table B.1), and an evaluation costs in proportion to the flight time",
+                    med_t / tr,
+                    num(tr, 0)
+                ));
+            }
+        }
+    }
     Check {
         title,
         verdict,
         detail: format!(
-            "{} standard runs: median {} s, range {}..{} s, {within} within 180 s{}",
+            "{} standard runs{busy_note}: median {} s, range {}..{} s, {within} within 180 s{}{why}",
             w.len(),
             num(med, 1),
             num(w[0], 1),

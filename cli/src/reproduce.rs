@@ -540,6 +540,18 @@ impl StoredRun {
         self.state == "succeeded"
     }
 
+    /// True when the run's local machine was busy with other work: a run on the local
+    /// coordinator whose 1-minute load at start or end exceeded its workers + 0.5 (the workers
+    /// alone load the machine by about their number). Its wall time then measures the load too.
+    pub fn shared_machine(&self) -> bool {
+        let max = self
+            .load_start
+            .into_iter()
+            .chain(self.load_end)
+            .fold(f64::NAN, f64::max);
+        self.coordinator == "local" && self.workers > 0 && max > self.workers as f64 + 0.5
+    }
+
     /// From a coordinator result: the final populations with the [`KEPT_RAW`] components.
     pub fn from_result(job: &PlannedJob, r: &pb::JobResult) -> StoredRun {
         let idx: Vec<(String, Option<usize>)> = KEPT_RAW
@@ -1415,6 +1427,36 @@ generations = 500
         // A failed run is not shared.
         let failed = vec![stored_for(&ch2, pb::JobState::Failed)];
         assert!(find_shared(&failed, &thr).is_none());
+    }
+
+    /// A local run is on a busy machine when its load at start or end exceeds workers + 0.5
+    /// (the loads of the stored CH4 run, 1.73 / 3.64, were taken while a build ran).
+    #[test]
+    fn busy_machine_from_the_stored_loads() {
+        let t = TempDir::new("busy");
+        let cat = catalogue_in(&t.0, &[("CN3.6", "cn.toml", "control-nodes", ACC_JOB)]);
+        let job = plan_job(&cat, cat.case("CN3.6").unwrap(), 1, false).unwrap();
+        let mut r = stored_for(&job, pb::JobState::Succeeded);
+        r.coordinator = "local".into();
+        r.workers = 2;
+        r.load_start = Some(1.83);
+        r.load_end = Some(2.17);
+        assert!(!r.shared_machine());
+        r.load_end = Some(3.64);
+        assert!(r.shared_machine());
+        r.load_start = None;
+        assert!(r.shared_machine());
+        r.load_end = None;
+        assert!(
+            !r.shared_machine(),
+            "no load recorded: not known to be busy"
+        );
+        r.load_start = Some(4.2);
+        r.coordinator = "http://cluster:50051".into();
+        assert!(
+            !r.shared_machine(),
+            "the local load says nothing of remote workers"
+        );
     }
 
     /// The hash ignores key order of free-form tables and changes with any field.
