@@ -688,6 +688,8 @@ impl Simulator {
                 },
             );
             let needs_forces = guidance.needs_forces() || flags.on_ground || !have_last;
+            let needs_max_gravity =
+                guidance.needs_thrust_max_and_gravity() || flags.on_ground || !have_last;
             let (forces, n_a_g, thrust_max_n, gravity_m_s2, q_pa, mach, qdot_w_m2, radius_m) =
                 if needs_forces {
                     let pre = self.eval_at(
@@ -704,11 +706,20 @@ impl Simulator {
                         traj.liftoff_vel_m_s = Some(pre.kin.vel_m_s);
                         traj.liftoff_t_s = Some(y.t_s);
                     }
+                    let (thrust_max_n, gravity_m_s2) = if needs_max_gravity {
+                        (
+                            self.thrust_at(&pre, 1.0, 1.0),
+                            -self.gravity(&y.r_m).dot(&pre.kin.r_hat),
+                        )
+                    } else {
+                        let r = pre.kin.r_m;
+                        (f64::NAN, crate::env::constants::MU_M3_S2 / (r * r))
+                    };
                     (
                         pre.forces,
                         pre.n_a_g,
-                        self.thrust_at(&pre, 1.0, 1.0),
-                        -self.gravity(&y.r_m).dot(&pre.kin.r_hat),
+                        thrust_max_n,
+                        gravity_m_s2,
                         pre.q_pa,
                         pre.mach,
                         pre.qdot_w_m2,

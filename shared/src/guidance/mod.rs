@@ -334,7 +334,10 @@ impl NodeLayout {
 /// since the previous guidance step, evaluated at the current state - unless the guidance's
 /// [`Guidance::needs_forces`] is false: then `thrust_n`, `drag_n`, `lift_n` and `n_a_g` are
 /// those of the previous guidance step's sample, `thrust_max_n` is that sample's thrust and
-/// `gravity_m_s2` is the point-mass value mu / r^2 (saves a force evaluation per step).
+/// `gravity_m_s2` is the point-mass value mu / r^2 (saves a force evaluation per step). When it
+/// needs the forces but not [`Guidance::needs_thrust_max_and_gravity`] (on the ground and at
+/// the first step these are always evaluated), `thrust_max_n` is NaN and `gravity_m_s2` the
+/// point-mass value.
 #[derive(Clone, Copy, Debug)]
 pub struct GuidanceInput<'a> {
     /// Time since the start of the propagation, s.
@@ -430,6 +433,14 @@ pub trait Guidance {
         true
     }
 
+    /// Whether [`command`](Self::command) reads `thrust_max_n` and `gravity_m_s2` when it
+    /// [needs the forces](Self::needs_forces). Default true; a law that returns false gets
+    /// `thrust_max_n = NaN` and the point-mass `gravity_m_s2` of the stale case (saves an
+    /// engine evaluation and the J2 gravity per guidance step).
+    fn needs_thrust_max_and_gravity(&self) -> bool {
+        true
+    }
+
     /// Command assumed to be held before the first guidance step (used to evaluate the forces
     /// given to the first [`command`](Self::command) call). Default: alpha 0, phi 1, no TVC.
     fn initial_command(&self) -> GuidanceCommand {
@@ -503,6 +514,11 @@ impl Guidance for NodeGuidance {
 
     fn needs_forces(&self) -> bool {
         self.set.magnitude == ThrustMagnitude::ThrottleLaw
+    }
+
+    /// The throttle law reads the held thrust, drag and n_a only (Eq 4.36-4.40).
+    fn needs_thrust_max_and_gravity(&self) -> bool {
+        false
     }
 
     fn initial_command(&self) -> GuidanceCommand {
