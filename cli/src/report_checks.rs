@@ -631,11 +631,29 @@ pub fn check_standard_time(v: &Views) -> Check {
             }
         }
     }
+    // The throttle-law cases cost about twice the others per evaluation: their medians apart.
+    let median_of = |law: bool| {
+        let mut x: Vec<f64> = std
+            .iter()
+            .filter(|r| uses_law(r) == law)
+            .map(|r| r.run.wall_time_s)
+            .collect();
+        x.sort_by(f64::total_cmp);
+        (x.len(), x.get(x.len() / 2).copied())
+    };
+    let by_set = match (median_of(false), median_of(true)) {
+        ((n0, Some(m0)), (n1, Some(m1))) => format!(
+            " (without the throttle law: {n0} runs, median {} s; with it: {n1} runs, median {} s)",
+            num(m0, 1),
+            num(m1, 1)
+        ),
+        _ => String::new(),
+    };
     Check {
         title,
         verdict,
         detail: format!(
-            "{} standard runs{busy_note}: median {} s, range {}..{} s, {within} within 180 s{}{why}",
+            "{} standard runs{busy_note}: median {} s, range {}..{} s, {within} within 180 s{by_set}{}{why}",
             w.len(),
             num(med, 1),
             num(w[0], 1),
