@@ -1153,13 +1153,16 @@ fn section_times(ctx: &Ctx) -> String {
         let (wall, per500, ratio) = match &r.run.shared_from {
             // The wall time is that of the case that ran the computation.
             Some(from) => (format!("run of {from}"), "–".into(), "–".into()),
-            None if r.run.shared_machine() => (
-                format!("{} (busy machine)", num(r.run.wall_time_s, 1)),
-                num(per500, 0),
-                th.map_or("–".into(), |t| format!("{:.0}x", t / per500)),
-            ),
             None => (
-                num(r.run.wall_time_s, 1),
+                format!(
+                    "{}{}",
+                    num(r.run.wall_time_s, 1),
+                    if r.run.shared_machine() {
+                        " (busy machine)"
+                    } else {
+                        ""
+                    }
+                ),
                 num(per500, 0),
                 th.map_or("–".into(), |t| format!("{:.0}x", t / per500)),
             ),
