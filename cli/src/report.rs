@@ -1354,6 +1354,96 @@ mod tests {
         );
     }
 
+    /// The optimiser comparison uses only the runs (problem and seed) that every method has:
+    /// a method with more seeds stored is not scored on them, and a one-run spread is "–".
+    #[test]
+    fn optimiser_check_compares_the_runs_every_method_has() {
+        let t = TempDir::new("opt-checks");
+        let acc = crate::reproduce::tests::ACC_JOB;
+        let algs = ["moead", "nsga2", "nsga2-tabu", "nsga2-tabu-reintro"];
+        let cat = catalogue_in(&t.0, &algs.map(|a| (a, "opt.toml", "optimisers", acc)));
+        // (algorithm, seed number, competitive f2): f2 < 0.05 is good.
+        let make = |runs: &[(&str, usize, f64)]| -> Vec<StoredRun> {
+            runs.iter()
+                .map(|&(alg, seed_no, f2)| {
+                    let mut r = hand_run(&[(false, 0.0, f2, 0.1)]);
+                    r.case = alg.into();
+                    r.seed = THESIS_SEEDS[seed_no - 1];
+                    r.spec.archipelago.islands[0].algorithm = alg.into();
+                    r
+                })
+                .collect()
+        };
+        let check = |stored: &[StoredRun]| {
+            let mut views: BTreeMap<String, Vec<RunView>> = BTreeMap::new();
+            for r in stored {
+                views
+                    .entry(r.case.clone())
+                    .or_default()
+                    .push(RunView::new(r));
+            }
+            crate::report_checks::check_moead_consistent(&Views {
+                cat: &cat,
+                views: &views,
+            })
+        };
+        // MOEA/D has seeds 1 and 2 (bad on seed 2), the others seed 1 only: compared on seed 1.
+        let stored = make(&[
+            ("moead", 1, 0.01),
+            ("moead", 2, 0.5),
+            ("nsga2", 1, 0.5),
+            ("nsga2-tabu", 1, 0.5),
+            ("nsga2-tabu-reintro", 1, 0.5),
+        ]);
+        let c = check(&stored);
+        assert_eq!(
+            c.verdict,
+            crate::report_checks::Verdict::Partial,
+            "{}",
+            c.detail
+        );
+        assert!(c.detail.contains("on the 1 runs"), "{}", c.detail);
+        assert!(
+            c.detail.contains("moead 1/1 good, spread – (one run)"),
+            "{}",
+            c.detail
+        );
+        assert!(c.detail.contains("all stored runs"), "{}", c.detail);
+        assert!(c.detail.contains("moead 1/2, nsga2 0/1"), "{}", c.detail);
+        // Every method on seeds 1 and 2: MOEA/D good twice, NSGA-II good twice with a larger
+        // spread, the others once. MOEA/D wins on the spread.
+        let stored = make(&[
+            ("moead", 1, 0.01),
+            ("moead", 2, 0.02),
+            ("nsga2", 1, 0.001),
+            ("nsga2", 2, 0.04),
+            ("nsga2-tabu", 1, 0.01),
+            ("nsga2-tabu", 2, 0.5),
+            ("nsga2-tabu-reintro", 1, 0.5),
+            ("nsga2-tabu-reintro", 2, 0.01),
+        ]);
+        let c = check(&stored);
+        assert_eq!(
+            c.verdict,
+            crate::report_checks::Verdict::Confirmed,
+            "{}",
+            c.detail
+        );
+        assert!(c.detail.contains("on the 2 runs"), "{}", c.detail);
+        assert!(!c.detail.contains("all stored runs"), "{}", c.detail);
+        // The same with NSGA-II's spread the smaller: refuted.
+        let mut stored = stored;
+        stored[3] = make(&[("nsga2", 2, 0.008)]).remove(0);
+        let c = check(&stored);
+        assert_eq!(
+            c.verdict,
+            crate::report_checks::Verdict::Refuted,
+            "{}",
+            c.detail
+        );
+        assert!(c.detail.contains("smallest spread: nsga2."), "{}", c.detail);
+    }
+
     /// A stored run made by evaluating `n` decision vectors of a job's problem (quasi-random,
     /// golden-ratio sequence within the bounds) with the simulator, as the workers do.
     fn evaluated_run(cat: &Catalogue, case: &str, seed: u64, n: usize) -> StoredRun {

@@ -284,29 +284,63 @@ pub fn check_moead_consistent(v: &Views) -> Check {
             .map_or("?".to_string(), |i| i.algorithm.clone());
         by.entry(alg).or_default().push(r);
     }
-    let mut scored: Vec<(String, usize, usize, f64)> = by
+    // The methods are compared on the runs they all have: the same problem and seed (before
+    // every seed is run, MOEA/D has more seeds of CN3.6 than the others).
+    let key = |r: &RunView| {
+        (
+            serde_json::to_string(&r.run.spec.problem).unwrap_or_default(),
+            r.run.seed,
+        )
+    };
+    let keys: Vec<std::collections::BTreeSet<(String, u64)>> = by
+        .values()
+        .map(|rs| rs.iter().map(|r| key(r)).collect())
+        .collect();
+    let common: std::collections::BTreeSet<(String, u64)> =
+        keys.iter().skip(1).fold(keys[0].clone(), |acc, k| {
+            acc.intersection(k).cloned().collect()
+        });
+    let balanced = keys.iter().all(|k| *k == common);
+    let score = |rs: &[&RunView]| -> (usize, usize, Option<f64>) {
+        let (g, n) = good_count(rs);
+        let f2: Vec<f64> = rs.iter().map(|r| r.comp_raw("f2")).collect();
+        let m = mean(&f2);
+        let sd = (f2.len() >= 2)
+            .then(|| (mean(&f2.iter().map(|x| (x - m).powi(2)).collect::<Vec<_>>())).sqrt());
+        (g, n, sd)
+    };
+    let mut scored: Vec<(String, usize, usize, Option<f64>)> = by
         .iter()
         .map(|(k, rs)| {
-            let (g, n) = good_count(rs);
-            let f2: Vec<f64> = rs.iter().map(|r| r.comp_raw("f2")).collect();
-            let m = mean(&f2);
-            let sd = (mean(&f2.iter().map(|x| (x - m).powi(2)).collect::<Vec<_>>())).sqrt();
+            let matched: Vec<&RunView> = rs
+                .iter()
+                .copied()
+                .filter(|r| common.contains(&key(r)))
+                .collect();
+            let (g, n, sd) = score(&matched);
             (k.clone(), g, n, sd)
         })
         .collect();
+    // Highest share of good runs, then the smallest spread (a spread needs two runs).
+    let spread_key = |s: &Option<f64>| s.unwrap_or(f64::INFINITY);
     scored.sort_by(|a, b| {
         let fa = a.1 as f64 / a.2.max(1) as f64;
         let fb = b.1 as f64 / b.2.max(1) as f64;
-        fb.total_cmp(&fa).then(a.3.total_cmp(&b.3))
+        fb.total_cmp(&fa)
+            .then(spread_key(&a.3).total_cmp(&spread_key(&b.3)))
     });
     let top = scored.first().map(|s| s.0.clone()).unwrap_or_default();
     let moead_top = top.starts_with("moead");
     let tie = scored.len() > 1 && {
         let a = &scored[0];
         let b = &scored[1];
-        a.1 * b.2 == b.1 * a.2 && (a.3 - b.3).abs() < 1e-12
+        a.1 * b.2 == b.1 * a.2
+            && match (a.3, b.3) {
+                (Some(x), Some(y)) => (x - y).abs() < 1e-12,
+                _ => true,
+            }
     };
-    let verdict = if by.len() < 4 {
+    let verdict = if by.len() < 4 || !balanced || common.is_empty() {
         Verdict::Partial
     } else if moead_top && !tie {
         Verdict::Confirmed
@@ -315,13 +349,24 @@ pub fn check_moead_consistent(v: &Views) -> Check {
     } else {
         Verdict::Refuted
     };
+    let all_runs = by
+        .iter()
+        .map(|(k, rs)| {
+            let (g, n, _) = score(rs);
+            format!("{k} {g}/{n}")
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
     Check {
         title,
         verdict,
         detail: format!(
             "good runs (f[1] < {F1_TOL}, f[2] < {GOOD_F2}) and the spread (standard deviation) of \
-             the competitive f[2] over the runs of each method, over its cases ({}): {}. Most \
-             consistent = highest share of good runs, then the smallest spread: {top}.",
+             the competitive f[2] of each method, on the {} runs (problem and seed) that all {} \
+             methods have, over the cases {}: {}. Most consistent = highest share of good runs, \
+             then the smallest spread: {top}.{}",
+            common.len(),
+            by.len(),
             cases
                 .iter()
                 .map(|c| c.id.as_str())
@@ -329,9 +374,20 @@ pub fn check_moead_consistent(v: &Views) -> Check {
                 .join(", "),
             scored
                 .iter()
-                .map(|(k, g, n, sd)| format!("{k} {g}/{n} good, spread {}", fval(*sd)))
+                .map(|(k, g, n, sd)| format!(
+                    "{k} {g}/{n} good, spread {}",
+                    sd.map_or("– (one run)".to_string(), fval)
+                ))
                 .collect::<Vec<_>>()
-                .join("; ")
+                .join("; "),
+            if balanced {
+                String::new()
+            } else {
+                format!(
+                    " Good runs over all stored runs, not all of which every method has yet: \
+                     {all_runs}."
+                )
+            }
         ),
     }
 }
