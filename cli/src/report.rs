@@ -771,6 +771,7 @@ fn section_group_tables(ctx: &mut Ctx) -> String {
             }
         }
         s.push('\n');
+        s.push_str(&thesis_statements(ctx, &cases, &cols));
         // Objective-space figures per case (seeds as series).
         let mut links = Vec::new();
         for case in &cases {
@@ -795,6 +796,107 @@ fn section_group_tables(ctx: &mut Ctx) -> String {
         }
     }
     s
+}
+
+/// Thesis keys that a table of the report already shows beside ours: the final-state rows of
+/// the phase tables and the CPU time (the f-columns are added per table).
+const THESIS_KEYS_IN_TABLES: [&str; 22] = [
+    "m_kg",
+    "m_f_kg",
+    "mass_kg",
+    "v_m_s",
+    "v_f_m_s",
+    "vel_m_s",
+    "h_m",
+    "h_f_m",
+    "alt_m",
+    "gamma_deg",
+    "gamma_f_deg",
+    "alpha_deg",
+    "alpha_f_deg",
+    "phi",
+    "phi_f",
+    "fuel_kg",
+    "used_fuel_kg",
+    "t_s",
+    "t_f_s",
+    "time_s",
+    "cpu_time_s",
+    "cpu_s",
+];
+
+/// The thesis's statements on a group's cases that no table column shows (catalogue
+/// `[case.thesis]` keys with their `[case.thesis_lines]` quotes: seeds that converged, whether
+/// feasible solutions were found, fuel savings...), each beside what our runs of the case give:
+/// per seed the competitive f-values of the table, the feasible and no-flight shares and the
+/// good-run verdict. Empty when no case of the group has such a statement.
+fn thesis_statements(ctx: &Ctx, cases: &[&Case], cols: &[&str]) -> String {
+    let shown = |k: &str| {
+        THESIS_KEYS_IN_TABLES.contains(&k)
+            || cols
+                .iter()
+                .any(|c| k == *c || k.strip_suffix("_approx") == Some(*c))
+    };
+    let mut items = Vec::new();
+    for case in cases {
+        let lines = case.extra.get("thesis_lines").and_then(|v| v.as_table());
+        let said: Vec<String> = case
+            .thesis
+            .iter()
+            .filter(|(k, _)| !shown(k))
+            .map(|(k, v)| {
+                let quote = lines
+                    .and_then(|l| l.get(k))
+                    .and_then(|q| q.as_str())
+                    .map(|q| format!(" ({})", q.trim()))
+                    .unwrap_or_default();
+                format!("`{k}` = {v}{quote}")
+            })
+            .collect();
+        if said.is_empty() {
+            continue;
+        }
+        let runs = ctx.runs(&case.id);
+        let ours = if runs.is_empty() {
+            "not run yet".to_string()
+        } else {
+            runs.iter()
+                .map(|r| {
+                    let f: Vec<String> = cols
+                        .iter()
+                        .map(|c| format!("f[{}] {}", &c[1..], fval(r.comp_raw(c))))
+                        .collect();
+                    format!(
+                        "seed {}: {}, feasible share {:.0} %, no-flight share {:.0} %, good {}",
+                        if r.seed_no > 0 {
+                            r.seed_no.to_string()
+                        } else {
+                            r.run.seed.to_string()
+                        },
+                        f.join(", "),
+                        100.0 * r.feasible_share(),
+                        100.0 * r.no_flight_share(),
+                        if r.good() { "yes" } else { "no" }
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        items.push(format!(
+            "- **{}**: the thesis: {}. Ours: {ours}.",
+            case.id,
+            said.join("; ")
+        ));
+    }
+    if items.is_empty() {
+        return String::new();
+    }
+    format!(
+        "The thesis's statements on these cases that the table does not show (catalogue \
+         `[case.thesis]`, with the thesis's words), beside our runs (competitive individual, \
+         \"good\" as above):\n\n{}\n\n",
+        items.join("\n")
+    )
 }
 
 /// The thesis's f-value of a case and seed: the exact key (Table 7.3), else `<key>_approx`
@@ -1536,6 +1638,26 @@ mod tests {
             "f1".into(),
             toml::Value::Array(vec![toml::Value::Float(0.00962)]),
         );
+        // Statements no column shows (with and without the thesis's words), and a final-state
+        // value that the phase table shows.
+        cat.cases[0].thesis.insert(
+            "converged_seeds".into(),
+            toml::Value::Array(vec![toml::Value::Integer(1)]),
+        );
+        let mut lines = toml::Table::new();
+        lines.insert(
+            "converged_seeds".into(),
+            toml::Value::String("line 1: seed 1 converged".into()),
+        );
+        cat.cases[0]
+            .extra
+            .insert("thesis_lines".into(), toml::Value::Table(lines));
+        cat.cases[1]
+            .thesis
+            .insert("feasible_found".into(), toml::Value::Integer(0));
+        cat.cases[2]
+            .thesis
+            .insert("h_f_m".into(), toml::Value::Float(361.7));
         let out = t.0.join("out");
         let mut runs = Vec::new();
         for (case, n) in [
@@ -1565,6 +1687,23 @@ mod tests {
             .expect("CH1 row");
         assert!(line.contains(&format!("| {f1} | 0.00962 |")), "{line}");
         assert!(text.contains("| CH2 | – | not run yet |"), "CH2 missing");
+        // The thesis's statements beside ours; values a column shows are not repeated.
+        assert!(
+            text.contains(&format!(
+                "- **CH1**: the thesis: `converged_seeds` = [1] (line 1: seed 1 converged). \
+                 Ours: seed 1: f[1] {f1}, "
+            )),
+            "CH1 statement"
+        );
+        assert!(
+            text.contains("- **CH2**: the thesis: `feasible_found` = 0. Ours: not run yet."),
+            "CH2 statement"
+        );
+        assert!(!text.contains("`f1` ="), "f1 is a column");
+        assert!(
+            !text.contains("`h_f_m`"),
+            "h_f_m is in the final-state table"
+        );
         assert!(text.contains("Selected but without a stored result (1): CH2 seed 3176319168"));
         // Re-flown final states equal the stored raw final states.
         let mut fuel = 0.0;
