@@ -266,12 +266,18 @@ impl<'a> RunView<'a> {
         self.run.individuals.iter().filter(|i| i.feasible).count() as f64 / n
     }
 
-    pub fn label(&self) -> String {
+    /// The seed as the report names it: its number 1..3 among the thesis's seeds, else the
+    /// seed itself.
+    pub fn seed_label(&self) -> String {
         if self.seed_no > 0 {
-            format!("{} seed {}", self.run.case, self.seed_no)
+            self.seed_no.to_string()
         } else {
-            format!("{} seed {}", self.run.case, self.run.seed)
+            self.run.seed.to_string()
         }
+    }
+
+    pub fn label(&self) -> String {
+        format!("{} seed {}", self.run.case, self.seed_label())
     }
 }
 
@@ -750,11 +756,7 @@ fn section_group_tables(ctx: &mut Ctx) -> String {
             for r in runs {
                 let mut cells = vec![
                     case.id.clone(),
-                    if r.seed_no > 0 {
-                        r.seed_no.to_string()
-                    } else {
-                        r.run.seed.to_string()
-                    },
+                    r.seed_label(),
                     r.run.generations.to_string(),
                     format!("{} / {}", r.dim, r.thesis_dim),
                 ];
@@ -868,11 +870,7 @@ fn thesis_statements(ctx: &Ctx, cases: &[&Case], cols: &[&str]) -> String {
                         .collect();
                     format!(
                         "seed {}: {}, feasible share {:.0} %, no-flight share {:.0} %, good {}",
-                        if r.seed_no > 0 {
-                            r.seed_no.to_string()
-                        } else {
-                            r.run.seed.to_string()
-                        },
+                        r.seed_label(),
                         f.join(", "),
                         100.0 * r.feasible_share(),
                         100.0 * r.no_flight_share(),
@@ -1142,11 +1140,7 @@ fn section_phase_tables(ctx: &mut Ctx) -> String {
         }
         let mut hdr = vec!["".to_string()];
         for r in runs {
-            let sn = if r.seed_no > 0 {
-                r.seed_no.to_string()
-            } else {
-                r.run.seed.to_string()
-            };
+            let sn = r.seed_label();
             hdr.push(format!("seed {sn}"));
             hdr.push(format!("seed {sn} th."));
         }

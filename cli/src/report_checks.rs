@@ -34,6 +34,13 @@ pub struct Check {
     pub detail: String,
 }
 
+/// The middle value of `v` (the upper one of an even count), `None` when empty.
+fn median(v: &[f64]) -> Option<f64> {
+    let mut x = v.to_vec();
+    x.sort_by(f64::total_cmp);
+    x.get(x.len() / 2).copied()
+}
+
 fn mean(v: &[f64]) -> f64 {
     let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
@@ -629,7 +636,7 @@ pub fn check_standard_time(v: &Views) -> Check {
                 "no 500-generation run stored yet; {} shortened n = 100 runs scaled to 500 generations \
                  give median {} s (range {}..{} s) — an estimate, not the measurement",
                 e.len(),
-                num(e[e.len() / 2], 0),
+                num(median(&e).unwrap_or(f64::NAN), 0),
                 num(e[0], 0),
                 num(e[e.len() - 1], 0)
             )
@@ -642,7 +649,7 @@ pub fn check_standard_time(v: &Views) -> Check {
     }
     let mut w: Vec<f64> = std.iter().map(|r| r.run.wall_time_s).collect();
     w.sort_by(f64::total_cmp);
-    let med = w[w.len() / 2];
+    let med = median(&w).unwrap_or(f64::NAN);
     let within = w.iter().filter(|x| **x <= 180.0).count();
     let verdict = if within == w.len() {
         Verdict::Confirmed
@@ -689,13 +696,12 @@ pub fn check_standard_time(v: &Views) -> Check {
     }
     // The throttle-law cases cost about twice the others per evaluation: their medians apart.
     let median_of = |law: bool| {
-        let mut x: Vec<f64> = std
+        let x: Vec<f64> = std
             .iter()
             .filter(|r| uses_law(r) == law)
             .map(|r| r.run.wall_time_s)
             .collect();
-        x.sort_by(f64::total_cmp);
-        (x.len(), x.get(x.len() / 2).copied())
+        (x.len(), median(&x))
     };
     let by_set = match (median_of(false), median_of(true)) {
         ((n0, Some(m0)), (n1, Some(m1))) => format!(
