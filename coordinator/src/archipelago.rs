@@ -715,9 +715,11 @@ pub fn switch_stage(islands: &mut [IslandRun], exprs: &[ObjectiveExpr]) -> Resul
 /// populations and archives that is best under `prev_exprs` (the previous stage's objectives):
 /// feasible members first; among them the smallest first objective, ties broken by the next
 /// objective, and so on; full ties go to the first met (island order, population before
-/// archive, index order). With no feasible member, the same order over all members: the
-/// least-violating one when the previous stage optimised the feasibility objectives
-/// (approach 4). Returns (island, x, raw, feasible).
+/// archive, index order). With no feasible member, the least-violating one: the smallest sum
+/// of the positive parts of the previous stage's objectives, sum of max(f_k, 0) (feasibility
+/// objectives are met at zero; a negative energy-state objective, an energy overshoot, is no
+/// better than zero), ties broken by the order above. The lexicographic order alone would take
+/// the most negative f[1] whatever its constraint violation. Returns (island, x, raw, feasible).
 pub fn shrink_centre(
     islands: &[IslandRun],
     prev_exprs: &[ObjectiveExpr],
@@ -737,12 +739,16 @@ pub fn shrink_centre(
                     if *feasible != *bf {
                         *feasible
                     } else {
-                        let mut ord = std::cmp::Ordering::Equal;
+                        let mut ord = if *feasible {
+                            std::cmp::Ordering::Equal
+                        } else {
+                            violation(&f).total_cmp(&violation(bfit))
+                        };
                         for (a, b) in f.iter().zip(bfit) {
-                            ord = a.total_cmp(b);
                             if ord != std::cmp::Ordering::Equal {
                                 break;
                             }
+                            ord = a.total_cmp(b);
                         }
                         ord == std::cmp::Ordering::Less
                     }
@@ -754,6 +760,21 @@ pub fn shrink_centre(
         }
     }
     best.map(|(i, x, raw, feas, _)| (i, x, raw, feas))
+}
+
+/// The violation score of an infeasible shrink-centre candidate: the sum of the positive parts
+/// of its objectives (see [`shrink_centre`]).
+/// A NaN objective counts as an infinite violation.
+fn violation(f: &[f64]) -> f64 {
+    f.iter()
+        .map(|v| {
+            if v.is_nan() {
+                f64::INFINITY
+            } else {
+                v.max(0.0)
+            }
+        })
+        .sum()
 }
 
 /// Bounds of a shrink around `x` (thesis Eq 5.49 and Table 7.10), clipped to the problem

@@ -292,6 +292,67 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
 
 /// `run_in_process` with a shrink stage: the same seed gives the same bits; every final member
 /// lies in the shrunk box; a different C gives another box.
+/// With no feasible member the centre is the least-violating one: the smallest sum of the
+/// positive parts of the previous stage's objectives, not the lexicographic minimum. The
+/// situation of thesis approach 4 on our CN3.6 seed-1 stage 0 (`docs/results/standard/runs/
+/// CN3.6-3176319168`, no feasible member): the member with the lowest f[1] (-0.0167, an energy
+/// overshoot) violates the constraints by f[2] = 9.78, the least-violating one has f[1] =
+/// -0.0032 and f[2] = 0.235; the thesis centres on a feasible solution (Sol1, Table 7.9:
+/// f[1] = -0.00007, f[2] = 0).
+#[test]
+fn shrink_centre_without_a_feasible_member_is_the_least_violating() {
+    let spec = zdt1_job("shrink_bounds = 0.05", 8);
+    let valid = spec.validate().expect("valid");
+    let mut eval = evaluator(&spec);
+    let mut st = start(&valid, &mut eval);
+    // Every member's raw vector replaced: all infeasible, objectives [f1, f2] = raw.
+    let members = |islands: &[IslandRun]| -> Vec<(usize, Vec<f64>)> {
+        let mut v = Vec::new();
+        for (i, isl) in islands.iter().enumerate() {
+            for ind in isl.algo.population().iter().chain(isl.algo.archive()) {
+                v.push((i, ind.x.clone()));
+            }
+        }
+        v
+    };
+    let all = members(&st.islands);
+    assert!(all.len() >= 5, "{} members", all.len());
+    let planted = [
+        (0, vec![-0.016744771545901226, 9.776758853557617]), // lowest f1, large violation
+        (3, vec![0.0005, 0.3]),                              // sum 0.3005
+        (2, vec![-0.003239833436206191, 0.23546387374201985]), // sum 0.235: the centre
+        (4, vec![f64::NAN, 0.0]),                            // NaN counts as infinite
+    ];
+    let set = |st: &mut State, k: usize, raw: Vec<f64>, feasible: bool| {
+        let (i, x) = &all[k];
+        st.islands[*i].raw.insert(key(x), (raw, feasible));
+    };
+    for k in 0..all.len() {
+        set(&mut st, k, vec![0.5, 5.0], false);
+    }
+    for (k, raw) in &planted {
+        set(&mut st, *k, raw.clone(), false);
+    }
+    let (_, cx, craw, feasible) =
+        shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
+    assert!(!feasible);
+    assert_eq!(cx, all[2].1, "least-violating member, raw {craw:?}");
+    assert_eq!(craw, planted[2].1);
+    // A tie on the violation goes to the lexicographic order: [-0.1, 0.235] beats [-0.0032, 0.235].
+    set(&mut st, 1, vec![-0.1, 0.23546387374201985], false);
+    let (_, cx, _, _) = shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
+    assert_eq!(cx, all[1].1, "tie broken by the lowest f1");
+    // Any feasible member wins, however large its objectives.
+    set(&mut st, 5 % all.len(), vec![0.9, 0.9], true);
+    let (_, cx, _, feasible) = shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
+    assert!(feasible);
+    assert_eq!(cx, all[5 % all.len()].1, "feasible first");
+    let msg = apply_shrink(&mut st.islands, &valid, 0, 1)
+        .expect("shrink")
+        .expect("stage 1 shrinks");
+    assert!(msg.contains("best feasible member"), "{msg}");
+}
+
 #[test]
 fn shrink_runs_are_reproducible() {
     let run = |c: &str| {
