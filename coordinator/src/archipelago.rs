@@ -735,24 +735,7 @@ pub fn shrink_centre(
             let f = compose_all(prev_exprs, raw);
             let better = match &best {
                 None => true,
-                Some((_, _, _, bf, bfit)) => {
-                    if *feasible != *bf {
-                        *feasible
-                    } else {
-                        let mut ord = if *feasible {
-                            std::cmp::Ordering::Equal
-                        } else {
-                            violation(&f).total_cmp(&violation(bfit))
-                        };
-                        for (a, b) in f.iter().zip(bfit) {
-                            if ord != std::cmp::Ordering::Equal {
-                                break;
-                            }
-                            ord = a.total_cmp(b);
-                        }
-                        ord == std::cmp::Ordering::Less
-                    }
-                }
+                Some((_, _, _, bf, bfit)) => centre_cmp((*feasible, &f), (*bf, bfit)).is_lt(),
             };
             if better {
                 best = Some((i, ind.x.clone(), raw.clone(), *feasible, f));
@@ -760,6 +743,25 @@ pub fn shrink_centre(
         }
     }
     best.map(|(i, x, raw, feas, _)| (i, x, raw, feas))
+}
+
+/// The shrink-centre order of two candidates (feasible, previous-stage fitness): feasible
+/// first; among infeasible ones the smaller [`violation`]; then lexicographic.
+fn centre_cmp(a: (bool, &[f64]), b: (bool, &[f64])) -> std::cmp::Ordering {
+    let lex = || {
+        a.1.iter()
+            .zip(b.1)
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    };
+    b.0.cmp(&a.0).then_with(|| {
+        if a.0 {
+            lex()
+        } else {
+            violation(a.1).total_cmp(&violation(b.1)).then_with(lex)
+        }
+    })
 }
 
 /// The violation score of an infeasible shrink-centre candidate: the sum of the positive parts

@@ -290,8 +290,6 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
     }
 }
 
-/// `run_in_process` with a shrink stage: the same seed gives the same bits; every final member
-/// lies in the shrunk box; a different C gives another box.
 /// With no feasible member the centre is the least-violating one: the smallest sum of the
 /// positive parts of the previous stage's objectives, not the lexicographic minimum. The
 /// situation of thesis approach 4 on our CN3.6 seed-1 stage 0 (`docs/results/standard/runs/
@@ -353,6 +351,8 @@ fn shrink_centre_without_a_feasible_member_is_the_least_violating() {
     assert!(msg.contains("best feasible member"), "{msg}");
 }
 
+/// `run_in_process` with a shrink stage: the same seed gives the same bits; every final member
+/// lies in the shrunk box; a different C gives another box.
 #[test]
 fn shrink_runs_are_reproducible() {
     let run = |c: &str| {
