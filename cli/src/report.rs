@@ -493,6 +493,7 @@ pub fn render_report(
     s.push_str(&section_rule(&ctx));
     s.push_str(&crate::report_checks::section_checks(&ctx_view(&ctx)));
     s.push_str(&section_group_tables(&mut ctx));
+    s.push_str(&crate::report_shrink::section_shrinks(&ctx_view(&ctx)));
     s.push_str(&section_phase_tables(&mut ctx));
     s.push_str(&crate::mission::section_mission(&ctx_view(&ctx)));
     s.push_str(&section_times(&ctx));
@@ -1599,6 +1600,7 @@ mod tests {
             workers: 2,
             coordinator: "local".into(),
             shared_from: None,
+            shrinks: vec![],
         }
     }
 

@@ -478,6 +478,21 @@ pub struct StoredIndividual {
     pub x: Vec<f64>,
 }
 
+/// A bounds shrink of a stored run (`JobResult.shrinks`, thesis approach 4): the centre the
+/// stage started from, with its [`KEPT_RAW`] components (named by [`StoredRun::raw_names`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredShrink {
+    pub stage: u32,
+    pub generation: u32,
+    pub island: u32,
+    pub feasible: bool,
+    #[serde(with = "nanvec")]
+    pub raw: Vec<f64>,
+    pub x: Vec<f64>,
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+}
+
 /// A stored job result (`DIR/runs/<case>-<seed>/result.json`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StoredRun {
@@ -521,6 +536,10 @@ pub struct StoredRun {
     /// this case ran it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shared_from: Option<String>,
+    /// The job's bounds shrinks (none for a job without a shrinking stage, and for runs stored
+    /// before results carried them).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shrinks: Vec<StoredShrink>,
 }
 
 impl StoredRun {
@@ -559,6 +578,25 @@ impl StoredRun {
             .map(|n| (n.to_string(), r.raw_names.iter().position(|m| m == n)))
             .filter(|(_, i)| i.is_some())
             .collect();
+        let kept = |raw: &[f64]| -> Vec<f64> {
+            idx.iter()
+                .map(|(_, k)| k.and_then(|k| raw.get(k).copied()).unwrap_or(f64::NAN))
+                .collect()
+        };
+        let shrinks = r
+            .shrinks
+            .iter()
+            .map(|h| StoredShrink {
+                stage: h.stage,
+                generation: h.generation,
+                island: h.island,
+                feasible: h.feasible,
+                raw: kept(&h.raw),
+                x: h.x.clone(),
+                lower: h.lower.clone(),
+                upper: h.upper.clone(),
+            })
+            .collect();
         let individuals = r
             .populations
             .iter()
@@ -567,10 +605,7 @@ impl StoredRun {
                 island,
                 feasible: i.feasible,
                 f: i.f.clone(),
-                raw: idx
-                    .iter()
-                    .map(|(_, k)| k.and_then(|k| i.raw.get(k).copied()).unwrap_or(f64::NAN))
-                    .collect(),
+                raw: kept(&i.raw),
                 x: i.x.clone(),
             })
             .collect();
@@ -602,6 +637,7 @@ impl StoredRun {
             workers: 0,
             coordinator: String::new(),
             shared_from: None,
+            shrinks,
         }
     }
 

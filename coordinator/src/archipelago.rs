@@ -803,18 +803,40 @@ pub fn shrunk_bounds(
     ascent_shared::Bounds { lower, upper }
 }
 
+/// A bounds shrink made when stage `stage` started: the centre [`shrink_centre`] chose (from
+/// island `island`; its raw objective vector is the start the stage works from) and the box
+/// every island restarted inside. Reported as `JobResult.shrinks` and kept in checkpoints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShrinkRecord {
+    pub stage: usize,
+    pub island: usize,
+    pub x: Vec<f64>,
+    pub raw: Vec<f64>,
+    pub feasible: bool,
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+}
+
+/// What [`apply_shrink`] did: the event message and the record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shrunk {
+    pub message: String,
+    pub record: ShrinkRecord,
+}
+
 /// Starts stage `stage`'s bounds shrink, if it has one, after [`switch_stage`] re-scored the
 /// islands with its objectives: picks the centre by [`shrink_centre`] under stage
 /// `prev_stage`'s objectives, computes [`shrunk_bounds`] and restarts every island inside them
 /// ([`Algorithm::restart_within`]: the centre in slot 0, the other slots re-initialised from
 /// the island's own generator). The caller then evaluates the re-initialised slots (one ask/tell
-/// per island) before any migration. Returns the event message, or `None` without a shrink.
+/// per island) before any migration. Returns the event message and the record, or `None`
+/// without a shrink.
 pub fn apply_shrink(
     islands: &mut [IslandRun],
     valid: &ValidJob,
     prev_stage: usize,
     stage: usize,
-) -> Result<Option<String>, String> {
+) -> Result<Option<Shrunk>, String> {
     let Some(shrink) = valid.stages[stage].shrink else {
         return Ok(None);
     };
@@ -841,14 +863,26 @@ pub fn apply_shrink(
         ShrinkMode::Value => "x -/+ C|x| (Eq 5.49)",
         ShrinkMode::Range => "x -/+ C (ub0 - lb0) (Table 7.10)",
     };
-    Ok(Some(format!(
+    let message = format!(
         "stage {stage}: bounds shrunk around centre x = {x:?} (island {from}'s {} under stage {prev_stage}'s objectives {:?}), C = {}, {mode}: lower = {:?}, upper = {:?}; every island restarts inside them with the centre kept",
         if feasible { "best feasible member" } else { "least-violating member (none feasible)" },
         valid.stages[prev_stage].names,
         shrink.c,
         bounds.lower,
         bounds.upper
-    )))
+    );
+    Ok(Some(Shrunk {
+        message,
+        record: ShrinkRecord {
+            stage,
+            island: from,
+            x,
+            raw,
+            feasible,
+            lower: bounds.lower,
+            upper: bounds.upper,
+        },
+    }))
 }
 
 /// One barrier: migrates and copies the migrants' raw evaluations to their destination.
@@ -908,6 +942,8 @@ pub type RawEvaluator<'a> = dyn FnMut(&[Vec<f64>]) -> Vec<(Vec<f64>, bool)> + 'a
 pub struct InProcessRun {
     pub islands: Vec<IslandRun>,
     pub migrations: Vec<MigrationRecord>,
+    /// Every bounds shrink, in stage order.
+    pub shrinks: Vec<ShrinkRecord>,
     pub stage: usize,
     pub evaluations: u64,
 }
@@ -927,6 +963,7 @@ pub fn run_in_process(
     let mut stage = 0usize;
     let mut evaluations = 0u64;
     let mut migrations = Vec::new();
+    let mut shrinks = Vec::new();
     let total = u64::from(valid.spec.stop.generations);
     let mut step = |isl: &mut IslandRun, stage: usize, i: usize| -> Result<u64, String> {
         let xs = isl.algo.ask();
@@ -950,7 +987,8 @@ pub fn run_in_process(
             let prev = stage;
             stage = st;
             switch_stage(&mut islands, &valid.stages[stage].exprs)?;
-            if apply_shrink(&mut islands, valid, prev, stage)?.is_some() {
+            if let Some(sh) = apply_shrink(&mut islands, valid, prev, stage)? {
+                shrinks.push(sh.record);
                 for (i, isl) in islands.iter_mut().enumerate() {
                     evaluations += step(isl, stage, i)?;
                 }
@@ -966,6 +1004,7 @@ pub fn run_in_process(
     Ok(InProcessRun {
         islands,
         migrations,
+        shrinks,
         stage,
         evaluations,
     })

@@ -16,7 +16,9 @@ use ascent_proto::pb;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-/// Format of [`Checkpoint`]; bump on any change of its fields or of an algorithm's state.
+/// Format of [`Checkpoint`]; bump on any change of its fields or of an algorithm's state that an
+/// older checkpoint cannot be read into (a field added with a serde default, like
+/// [`Checkpoint::shrinks`], keeps the version: an older checkpoint reads as having none).
 pub const FORMAT_VERSION: u32 = 1;
 
 /// File name of a job's checkpoint in its run directory.
@@ -136,6 +138,48 @@ pub struct Checkpoint {
     pub migrations: Vec<MigrationRecord>,
     pub hypervolume_history: Vec<HvSample>,
     pub quarantined: Vec<Quarantined>,
+    /// The bounds shrinks made so far (pb::ShrinkRecord).
+    #[serde(default)]
+    pub shrinks: Vec<ShrinkEntry>,
+}
+
+/// A bounds shrink (pb::ShrinkRecord); the centre's raw objectives as IEEE-754 bits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShrinkEntry {
+    pub stage: u32,
+    pub generation: u32,
+    pub island: u32,
+    pub x: Vec<f64>,
+    pub raw_bits: Vec<u64>,
+    pub feasible: bool,
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+}
+
+pub fn shrink_to_pb(s: &ShrinkEntry) -> pb::ShrinkRecord {
+    pb::ShrinkRecord {
+        stage: s.stage,
+        generation: s.generation,
+        island: s.island,
+        x: s.x.clone(),
+        raw: s.raw_bits.iter().map(|b| f64::from_bits(*b)).collect(),
+        feasible: s.feasible,
+        lower: s.lower.clone(),
+        upper: s.upper.clone(),
+    }
+}
+
+pub fn shrink_from_pb(s: &pb::ShrinkRecord) -> ShrinkEntry {
+    ShrinkEntry {
+        stage: s.stage,
+        generation: s.generation,
+        island: s.island,
+        x: s.x.clone(),
+        raw_bits: s.raw.iter().map(|v| v.to_bits()).collect(),
+        feasible: s.feasible,
+        lower: s.lower.clone(),
+        upper: s.upper.clone(),
+    }
 }
 
 impl IslandCheckpoint {

@@ -511,6 +511,8 @@ struct Loop {
     hypervolume_history: Vec<pb::HypervolumeSample>,
     /// Vectors quarantined by the dispatcher, in the order met.
     quarantined: Vec<pb::QuarantinedVector>,
+    /// Bounds shrinks made so far, in stage order.
+    shrinks: Vec<pb::ShrinkRecord>,
     /// Coordinator restarts this job went through, and the generation it last resumed from.
     restarts: u32,
     resumed_from: u64,
@@ -777,6 +779,7 @@ impl Loop {
                 .iter()
                 .map(ckpt::quarantined_from_pb)
                 .collect(),
+            shrinks: self.shrinks.iter().map(ckpt::shrink_from_pb).collect(),
         };
         let bytes = ck.to_bytes();
         let serialise_s = t0.elapsed().as_secs_f64();
@@ -817,6 +820,7 @@ impl Loop {
         self.migrations = ck.migrations;
         self.hypervolume_history = ck.hypervolume_history.iter().map(ckpt::hv_to_pb).collect();
         self.quarantined = ck.quarantined.iter().map(ckpt::quarantined_to_pb).collect();
+        self.shrinks = ck.shrinks.iter().map(ckpt::shrink_to_pb).collect();
         Ok((islands, ck.generation))
     }
 
@@ -1078,7 +1082,18 @@ impl Loop {
                     Ok(m) => m,
                     Err(e) => return Stop::Failed(e),
                 };
-                if shrunk.is_some() {
+                if let Some(sh) = &shrunk {
+                    let r = &sh.record;
+                    self.shrinks.push(pb::ShrinkRecord {
+                        stage: r.stage as u32,
+                        generation: completed as u32,
+                        island: r.island as u32,
+                        x: r.x.clone(),
+                        raw: r.raw.clone(),
+                        feasible: r.feasible,
+                        lower: r.lower.clone(),
+                        upper: r.upper.clone(),
+                    });
                     // Evaluate the re-initialised slots before any migration.
                     if let Err(s) = self.round(islands, None, completed).await {
                         return s;
@@ -1092,8 +1107,8 @@ impl Loop {
                     "stage {st}: objectives {:?} from generation {completed}",
                     self.valid.stages[st].names
                 );
-                if let Some(sm) = shrunk {
-                    msg = format!("{msg}; {sm}");
+                if let Some(sh) = shrunk {
+                    msg = format!("{msg}; {}", sh.message);
                 }
                 tracing::info!(job = %self.job.id, "{msg}");
                 self.event(pb::JobState::Running, completed, None, msg);
@@ -1183,6 +1198,7 @@ impl Loop {
             dispatch: Some(self.dopts.stats.to_pb()),
             restarts: self.restarts,
             resumed_from_generation: self.resumed_from as u32,
+            shrinks: self.shrinks.clone(),
         }
     }
 }
@@ -1232,6 +1248,7 @@ async fn run_job(
         fresh_migrations: Vec::new(),
         hypervolume_history: Vec::new(),
         quarantined: Vec::new(),
+        shrinks: Vec::new(),
         restarts: 0,
         resumed_from: 0,
         spec_hash,
@@ -1386,6 +1403,7 @@ mod tests {
             fresh_migrations: vec![],
             hypervolume_history: vec![],
             quarantined: vec![],
+            shrinks: vec![],
             restarts: 0,
             resumed_from: 0,
             warnings: vec![],

@@ -119,6 +119,10 @@ pub fn result_json(r: &pb::JobResult) -> serde_json::Value {
         "hypervolume_history": r.hypervolume_history.iter().map(|h| json!({
             "generation": h.generation, "stage": h.stage, "union": h.union, "islands": h.islands,
         })).collect::<Vec<_>>(),
+        "shrinks": r.shrinks.iter().map(|h| json!({
+            "stage": h.stage, "generation": h.generation, "island": h.island, "x": h.x,
+            "raw": h.raw, "feasible": h.feasible, "lower": h.lower, "upper": h.upper,
+        })).collect::<Vec<_>>(),
         "front": r.front.iter().map(individual_json).collect::<Vec<_>>(),
     })
 }

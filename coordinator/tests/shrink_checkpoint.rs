@@ -227,11 +227,13 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
             step(isl, &valid, 0, &mut eval);
         }
     }
-    let (_, cx, craw2, _) = shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
+    let (ci, cx, craw2, cfeas) =
+        shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
     switch_stage(&mut st.islands, &valid.stages[1].exprs).expect("switch");
-    let msg = apply_shrink(&mut st.islands, &valid, 0, 1)
+    let sh = apply_shrink(&mut st.islands, &valid, 0, 1)
         .expect("shrink")
         .expect("stage 1 shrinks");
+    let msg = &sh.message;
     assert!(msg.contains("centre x = "), "{msg}");
     let b = shrunk_bounds(
         &cx,
@@ -241,6 +243,14 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
             mode: ShrinkMode::Value,
         },
     );
+    // The record (JobResult.shrinks) names the same centre, its raw vector and the box.
+    assert_eq!(sh.record.stage, 1);
+    assert_eq!(sh.record.island, ci);
+    assert_eq!(sh.record.x, cx);
+    assert_eq!(sh.record.raw, craw2);
+    assert_eq!(sh.record.feasible, cfeas);
+    assert_eq!(sh.record.lower, b.lower);
+    assert_eq!(sh.record.upper, b.upper);
     let centre = Individual {
         x: cx.clone(),
         f: compose_all(&valid.stages[1].exprs, &craw2),
@@ -345,10 +355,16 @@ fn shrink_centre_without_a_feasible_member_is_the_least_violating() {
     let (_, cx, _, feasible) = shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
     assert!(feasible);
     assert_eq!(cx, all[5 % all.len()].1, "feasible first");
-    let msg = apply_shrink(&mut st.islands, &valid, 0, 1)
+    let sh = apply_shrink(&mut st.islands, &valid, 0, 1)
         .expect("shrink")
         .expect("stage 1 shrinks");
-    assert!(msg.contains("best feasible member"), "{msg}");
+    assert!(
+        sh.message.contains("best feasible member"),
+        "{}",
+        sh.message
+    );
+    assert!(sh.record.feasible);
+    assert_eq!(sh.record.x, cx);
 }
 
 /// `run_in_process` with a shrink stage: the same seed gives the same bits; every final member
@@ -394,6 +410,7 @@ fn checkpoint_of(st: &State, spec: &JobSpec, generation: u64) -> Checkpoint {
         migrations: st.migrations.clone(),
         hypervolume_history: vec![],
         quarantined: vec![],
+        shrinks: vec![],
     }
 }
 
@@ -514,6 +531,48 @@ fn raw_vectors_round_trip_as_bits() {
             .map(|v| v.to_bits())
             .collect::<Vec<_>>()
     );
+}
+
+/// The shrink records of a checkpoint (JobResult.shrinks after a resume) round-trip: the
+/// centre's raw vector as bits (NaN and infinities included); a checkpoint written before the
+/// field existed (no `shrinks` key) reads as having none instead of being refused.
+#[test]
+fn shrink_records_round_trip_through_a_checkpoint() {
+    let spec = zdt1_job("shrink_bounds = 0.05", 4);
+    let valid = spec.validate().expect("valid");
+    let mut eval = evaluator(&spec);
+    let st = start(&valid, &mut eval);
+    let rec = ascent_proto::pb::ShrinkRecord {
+        stage: 1,
+        generation: 4,
+        island: 2,
+        x: vec![0.25; 30],
+        raw: vec![f64::NAN, f64::NEG_INFINITY, -0.0032398334362061914],
+        feasible: false,
+        lower: vec![0.2375; 30],
+        upper: vec![0.2625; 30],
+    };
+    let mut ck = checkpoint_of(&st, &spec, 0);
+    ck.shrinks = vec![checkpoint::shrink_from_pb(&rec)];
+    let hash = checkpoint::spec_hash(&spec);
+    let back = Checkpoint::parse(&ck.to_bytes(), "ck", &hash).expect("parse");
+    assert_eq!(back.shrinks.len(), 1);
+    let got = checkpoint::shrink_to_pb(&back.shrinks[0]);
+    let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(b(&got.raw), b(&rec.raw));
+    assert_eq!(
+        (got.stage, got.generation, got.island, got.feasible),
+        (1, 4, 2, false)
+    );
+    assert_eq!(
+        (&got.x, &got.lower, &got.upper),
+        (&rec.x, &rec.lower, &rec.upper)
+    );
+    let mut v: serde_json::Value = serde_json::from_slice(&ck.to_bytes()).expect("json");
+    v.as_object_mut().expect("object").remove("shrinks");
+    let old = Checkpoint::parse(&serde_json::to_vec(&v).expect("bytes"), "ck", &hash)
+        .expect("a checkpoint without shrinks parses");
+    assert!(old.shrinks.is_empty());
 }
 
 /// Figures: size and write time (serialise + temp file + fsync + rename + directory fsync) of the

@@ -90,6 +90,29 @@ fn assert_matches_reference(r: &pb::JobResult, reference: &InProcessRun) {
         .map(|m| (m.generation, m.source, m.destination, m.count, m.accepted))
         .collect();
     assert_eq!(got, log, "migration log");
+    let shrinks = |x: &[f64], raw: &[f64], lo: &[f64], hi: &[f64]| -> Vec<u64> {
+        [x, raw, lo, hi]
+            .iter()
+            .flat_map(|v| v.iter().map(|x| x.to_bits()))
+            .collect()
+    };
+    let want: Vec<(u32, u32, Vec<u64>)> = reference
+        .shrinks
+        .iter()
+        .map(|s| {
+            (
+                s.stage as u32,
+                s.island as u32,
+                shrinks(&s.x, &s.raw, &s.lower, &s.upper),
+            )
+        })
+        .collect();
+    let got: Vec<(u32, u32, Vec<u64>)> = r
+        .shrinks
+        .iter()
+        .map(|s| (s.stage, s.island, shrinks(&s.x, &s.raw, &s.lower, &s.upper)))
+        .collect();
+    assert_eq!(got, want, "bounds-shrink records");
     assert_eq!(r.evaluations, reference.evaluations);
     let f: Vec<Vec<f64>> = front.iter().map(|(_, _, f)| f.clone()).collect();
     assert_eq!(

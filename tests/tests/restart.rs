@@ -210,9 +210,60 @@ fn assert_same_run(resumed: &pb::JobResult, clean: &pb::JobResult) {
         "hypervolume history"
     );
     assert_eq!(resumed.evaluations, clean.evaluations, "evaluations");
+    assert_eq!(
+        shrink_bits(resumed),
+        shrink_bits(clean),
+        "bounds-shrink records"
+    );
     assert_eq!(resumed.generations, clean.generations);
     assert_eq!(resumed.hypervolume.to_bits(), clean.hypervolume.to_bits());
     assert_eq!(resumed.reference_point, clean.reference_point);
+}
+
+/// Every bounds-shrink record (JobResult.shrinks) as bits.
+fn shrink_bits(r: &pb::JobResult) -> Vec<Vec<u64>> {
+    r.shrinks
+        .iter()
+        .map(|s| {
+            let mut v = vec![
+                u64::from(s.stage),
+                u64::from(s.generation),
+                u64::from(s.island),
+                u64::from(s.feasible),
+            ];
+            for part in [&s.x, &s.raw, &s.lower, &s.upper] {
+                v.extend(part.iter().map(|x| x.to_bits()));
+            }
+            v
+        })
+        .collect()
+}
+
+/// The ring's one shrink (stage 1 at generation 40, C = 0.2) is recorded: its centre lies in
+/// its box, the box is Eq 5.49's (x -/+ 0.2|x| clipped to [0, 1], or +-0.2 for x = 0), and every
+/// final member lies inside it.
+fn assert_ring3_shrink(r: &pb::JobResult) {
+    assert_eq!(r.shrinks.len(), 1, "one shrink");
+    let s = &r.shrinks[0];
+    assert_eq!((s.stage, s.generation), (1, 40));
+    assert_eq!(s.x.len(), 30);
+    assert_eq!(s.raw.len(), r.raw_names.len());
+    for (j, &x) in s.x.iter().enumerate() {
+        let half = if x == 0.0 { 0.2 } else { 0.2 * x.abs() };
+        assert_eq!(s.lower[j], (x - half).max(0.0).min(x), "lower {j}");
+        assert_eq!(s.upper[j], (x + half).min(1.0).max(x), "upper {j}");
+    }
+    for p in &r.populations {
+        for i in &p.individuals {
+            assert!(
+                i.x.iter()
+                    .zip(s.lower.iter().zip(&s.upper))
+                    .all(|(v, (lo, hi))| lo <= v && v <= hi),
+                "island {} member outside the shrunk box",
+                p.island
+            );
+        }
+    }
 }
 
 /// Sync ZDT1 ring of three islands of different algorithms, with best-kill migration (refills
@@ -239,8 +290,9 @@ fn ring3(generations: u32) -> JobSpec {
 }
 
 /// Runs `spec` cleanly, then again with a SIGKILL of the coordinator once generation `kill_at`
-/// is reported, a restart on the same address and run directory, and compares.
-async fn kill_resume_compare(spec: JobSpec, kill_at: u32) {
+/// is reported, a restart on the same address and run directory, and compares. Returns the
+/// resumed run's result.
+async fn kill_resume_compare(spec: JobSpec, kill_at: u32) -> pb::JobResult {
     let mut s = Setup::start(2).await;
     let mut c = s.client().await;
     let (clean, _) = run_job(&mut c, &spec, |_| {}).await;
@@ -285,11 +337,25 @@ async fn kill_resume_compare(spec: JobSpec, kill_at: u32) {
             .contains("resumed from the checkpoint of generation")),
         "no resume event"
     );
+    resumed
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killed_coordinator_resumes_sync_ring_bit_for_bit() {
-    kill_resume_compare(ring3(80), 30).await;
+    let r = kill_resume_compare(ring3(80), 30).await;
+    assert_ring3_shrink(&r);
+}
+
+/// Killed after the shrink (generation 40): the record comes back from the checkpoint.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn killed_after_the_shrink_resumes_with_its_record() {
+    let r = kill_resume_compare(ring3(90), 60).await;
+    assert_ring3_shrink(&r);
+    assert!(
+        r.resumed_from_generation > 40,
+        "resumed from {}",
+        r.resumed_from_generation
+    );
 }
 
 /// A short ascent job (thesis standard problem, acceleration phase) killed after generation 2.
