@@ -42,6 +42,16 @@ pub struct StageEnd {
     pub min_f4_fuel_kg: f64,
 }
 
+/// The lowest f[4] (and its fuel, kg) among the final members whose f[2] is at most `f2_max`
+/// (the start's): the gain that costs no feasibility. None when every member has a larger f[2].
+pub fn min_f4_at_most_f2(run: &StoredRun, f2_max: f64) -> Option<(f64, f64)> {
+    run.individuals
+        .iter()
+        .filter(|i| run.raw(i, "f2") <= f2_max && run.raw(i, "f4").is_finite())
+        .min_by(|a, b| run.raw(a, "f4").total_cmp(&run.raw(b, "f4")))
+        .map(|i| (run.raw(i, "f4"), run.raw(i, "fuel_kg")))
+}
+
 /// [`StageEnd`] of a run (None for an empty population). Non-finite values rank last.
 pub fn stage_end(run: &StoredRun) -> Option<StageEnd> {
     let key = |v: f64| if v.is_finite() { v } else { f64::INFINITY };
@@ -126,13 +136,20 @@ fn row(case: &Case, r: &RunView) -> Option<String> {
             cells.push(format!("{} ({})", fval(e.min_f4), fval(e.min_f4_f2)));
             match start {
                 Some(s) => {
-                    cells.push(fval(centre_raw(run, s, "f4") - e.min_f4));
-                    cells.push(num(centre_raw(run, s, "fuel_kg") - e.min_f4_fuel_kg, 0));
+                    let (f4, fuel) = (centre_raw(run, s, "f4"), centre_raw(run, s, "fuel_kg"));
+                    cells.push(fval(f4 - e.min_f4));
+                    cells.push(num(fuel - e.min_f4_fuel_kg, 0));
+                    cells.push(match min_f4_at_most_f2(run, centre_raw(run, s, "f2")) {
+                        Some((m4, mfuel)) => {
+                            format!("{} ({} kg)", fval(f4 - m4), num(fuel - mfuel, 0))
+                        }
+                        None => "none".into(),
+                    });
                 }
-                None => cells.extend(["n/r".to_string(), "n/r".to_string()]),
+                None => cells.extend(std::iter::repeat_n("n/r".to_string(), 3)),
             }
         }
-        None => cells.extend(std::iter::repeat_n("–".to_string(), 4)),
+        None => cells.extend(std::iter::repeat_n("–".to_string(), 5)),
     }
     cells.push(thesis_outcome(case, r.seed_no));
     Some(format!("| {} |", cells.join(" | ")))
@@ -169,14 +186,16 @@ pub fn section_shrinks(v: &Views) -> String {
          \"End\" is over the final population of the shrunk stage: its lowest f[2], and its \
          lowest-f[4] member with that member's f[2]. The f[4] gain is start f[4] minus that \
          lowest f[4], and the fuel saved the start's fuel minus that member's (kg); a gain \
-         bought with a larger f[2] is no saving on a feasible trajectory.\n\n",
+         bought with a larger f[2] is no saving on a feasible trajectory, so the next column \
+         takes only the members whose f[2] is at most the start's (\"none\": every member of \
+         the final population violates the constraints more than the start did).\n\n",
     );
     s.push_str(
         "| case | seed | C (mode) | start f[1] | start f[2] | start f[4] | start f[5] | start is | \
          thesis start f[1] / f[2] / f[4] / f[5] | end: lowest f[2] | end: lowest f[4] (its f[2]) | \
-         f[4] gain | fuel saved (kg) | thesis outcome |\n",
+         f[4] gain | fuel saved (kg) | f[4] gain at f[2] ≤ start (fuel saved) | thesis outcome |\n",
     );
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for line in &rows {
         let _ = writeln!(s, "{line}");
     }
@@ -269,6 +288,10 @@ mod tests {
             (0.505, 0.05, 69_000.0)
         );
         assert_eq!(shrink_stage(&run), Some((1, 0.001, "range".to_string())));
+        // Members with f[2] <= 0.02: only the second (f[4] 0.515, 70,100 kg); none at <= 0.0169.
+        assert_eq!(min_f4_at_most_f2(&run, 0.02), Some((0.515, 70_100.0)));
+        assert_eq!(min_f4_at_most_f2(&run, 0.0169), None);
+        assert_eq!(min_f4_at_most_f2(&run, 1.0), Some((0.505, 69_000.0)));
 
         let mut old = run.clone();
         old.seed = 2;
@@ -288,7 +311,7 @@ mod tests {
         assert!(
             s.contains(
                 "| Appr4.X | 1 | 0.001 (range) | -0.00300 | 0.01690 | 0.51690 | 0.55000 | \
-                 least-violating | – | 0.02000 | 0.50500 (0.05000) | 0.01190 | 1,344 | – |"
+                 least-violating | – | 0.02000 | 0.50500 (0.05000) | 0.01190 | 1,344 | none | – |"
             ),
             "{s}"
         );
