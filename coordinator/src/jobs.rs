@@ -381,6 +381,20 @@ pub fn migration_to_pb(r: &MigrationRecord) -> pb::MigrationRecord {
     }
 }
 
+/// A bounds shrink made when the stage starting at `generation` began.
+pub fn shrink_to_pb(r: &arch::ShrinkRecord, generation: u64) -> pb::ShrinkRecord {
+    pb::ShrinkRecord {
+        stage: r.stage as u32,
+        generation: generation as u32,
+        island: r.island as u32,
+        x: r.x.clone(),
+        raw: r.raw.clone(),
+        feasible: r.feasible,
+        lower: r.lower.clone(),
+        upper: r.upper.clone(),
+    }
+}
+
 /// Metrics of the current populations for the current stage.
 struct Metrics {
     hypervolume: f64,
@@ -1083,17 +1097,7 @@ impl Loop {
                     Err(e) => return Stop::Failed(e),
                 };
                 if let Some(sh) = &shrunk {
-                    let r = &sh.record;
-                    self.shrinks.push(pb::ShrinkRecord {
-                        stage: r.stage as u32,
-                        generation: completed as u32,
-                        island: r.island as u32,
-                        x: r.x.clone(),
-                        raw: r.raw.clone(),
-                        feasible: r.feasible,
-                        lower: r.lower.clone(),
-                        upper: r.upper.clone(),
-                    });
+                    self.shrinks.push(shrink_to_pb(&sh.record, completed));
                     // Evaluate the re-initialised slots before any migration.
                     if let Err(s) = self.round(islands, None, completed).await {
                         return s;
