@@ -550,6 +550,33 @@ fn section_header(ctx: &Ctx, meta: &ReportMeta, stored: &[StoredRun]) -> String 
         },
         meta.ran_now
     );
+    // Fitness versions: never mixed silently.
+    let current = ascent_shared::objectives::FITNESS_VERSION;
+    let mut versions: Vec<u32> = stored.iter().map(|r| r.fitness_version).collect();
+    versions.sort_unstable();
+    versions.dedup();
+    let count = |v: u32| stored.iter().filter(|r| r.fitness_version == v).count();
+    let listed: Vec<String> = versions
+        .iter()
+        .map(|&v| format!("version {v}: {} runs", count(v)))
+        .collect();
+    let _ = writeln!(
+        s,
+        "- Fitness: {}; this build computes version {current}{}",
+        if listed.is_empty() {
+            "no runs".to_string()
+        } else {
+            listed.join(", ")
+        },
+        if versions.iter().any(|&v| v != current) {
+            ". **Runs of an older version predate a change that affects their results** \
+             (version 2: trim is a constraint, `p_trim` in f[2], one definition of feasible); \
+             their stored objectives and `feasible` flags are those of their version, while the \
+             trajectories re-flown for the figures and final states are judged by this build"
+        } else {
+            ""
+        }
+    );
     // Times and loads of computations (a shared copy repeats its source's).
     let stored: Vec<&StoredRun> = stored.iter().filter(|r| r.shared_from.is_none()).collect();
     let _ = writeln!(s, "- Command: `{}`", meta.command);
@@ -1578,6 +1605,7 @@ mod tests {
             .collect();
         StoredRun {
             format: crate::reproduce::STORE_FORMAT,
+            fitness_version: ascent_shared::objectives::FITNESS_VERSION,
             case: case.into(),
             seed,
             spec_hash: job.hash.clone(),

@@ -48,6 +48,9 @@ pub const KEPT_RAW: &[&str] = &[
     "f6",
     "f7",
     "p_nf",
+    "p_trim",
+    "t_untrimmed_s",
+    "max_m_res_nm",
     "t_f_s",
     "h_f_m",
     "v_f_m_s",
@@ -493,10 +496,18 @@ pub struct StoredShrink {
     pub upper: Vec<f64>,
 }
 
+fn fitness_v1() -> u32 {
+    1
+}
+
 /// A stored job result (`DIR/runs/<case>-<seed>/result.json`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StoredRun {
     pub format: u32,
+    /// [`ascent_shared::objectives::FITNESS_VERSION`] the run was computed with (runs stored
+    /// before the field existed are version 1).
+    #[serde(default = "fitness_v1")]
+    pub fitness_version: u32,
     pub case: String,
     pub seed: u64,
     pub spec_hash: String,
@@ -611,6 +622,7 @@ impl StoredRun {
             .collect();
         StoredRun {
             format: STORE_FORMAT,
+            fitness_version: ascent_shared::objectives::FITNESS_VERSION,
             case: job.case.clone(),
             seed: job.seed,
             spec_hash: job.hash.clone(),
@@ -720,6 +732,9 @@ pub enum Plan {
     Retry { state: String },
     /// Not stored for this case, but another case's stored run is the same computation.
     Share { from: String },
+    /// A succeeded result of the same spec is stored, computed with an older fitness version
+    /// (the objectives or `feasible` meant something else): run again.
+    Stale { fitness_version: u32 },
 }
 
 /// Decides whether `job` must run, from what is stored under `out`.
@@ -730,6 +745,9 @@ pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
             stored_hash: r.spec_hash,
         },
         Some(r) if !r.succeeded() => Plan::Retry { state: r.state },
+        Some(r) if r.fitness_version != ascent_shared::objectives::FITNESS_VERSION => Plan::Stale {
+            fitness_version: r.fitness_version,
+        },
         Some(_) => Plan::Reuse,
     })
 }
@@ -741,6 +759,7 @@ pub fn find_shared<'a>(stored: &'a [StoredRun], job: &PlannedJob) -> Option<&'a 
         r.case != job.case
             && r.seed == job.seed
             && r.succeeded()
+            && r.fitness_version == ascent_shared::objectives::FITNESS_VERSION
             && compute_hash(&r.spec).is_ok_and(|h| h == job.compute_hash)
     })
 }
@@ -1396,6 +1415,21 @@ generations = 500
                 state: "failed".into()
             }
         );
+        // A run of an older fitness version (the objectives meant something else) is stale:
+        // run again; a stored file without the field is version 1.
+        let mut old = stored_for(&job, pb::JobState::Succeeded);
+        old.fitness_version = 1;
+        write_stored(&out, &old).unwrap();
+        assert_eq!(
+            plan_for(&out, &job).unwrap(),
+            Plan::Stale { fitness_version: 1 }
+        );
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v.as_object_mut().unwrap().remove("fitness_version");
+        std::fs::write(&path, v.to_string()).unwrap();
+        assert_eq!(read_stored(&path).unwrap().unwrap().fitness_version, 1);
+        write_stored(&out, &stored).unwrap();
         // The stored form keeps only the KEPT_RAW names present, NaN as null and back.
         let back = read_stored(&path).unwrap().unwrap();
         assert_eq!(back.raw_names, vec!["f1".to_string(), "f2".to_string()]);

@@ -338,6 +338,8 @@ pub(crate) fn summary_json(
         "guidance": if reference { "reference" } else { "decision-vector" },
         "stop_reason": ev.stop_reason,
         "feasible": ev.feasible,
+        "infeasible_reasons": ev.infeasible_reasons,
+        "fitness_version": ascent_shared::objectives::FITNESS_VERSION,
         "flight_time_s": last.map(|s| s.t_s - t0).unwrap_or(0.0),
         "final_alt_m": finite_or_null(raw.h_f_m),
         "final_vel_m_s": finite_or_null(raw.v_f_m_s),
@@ -351,6 +353,8 @@ pub(crate) fn summary_json(
         "max_gamma_deg": finite_or_null(gamma_max_deg),
         "max_alt_m": finite_or_null(alt_max),
         "untrimmed_time_s": finite_or_null(raw.t_untrimmed_s),
+        "max_residual_moment_nm": finite_or_null(raw.max_m_res_nm),
+        "p_trim": finite_or_null(raw.p_trim),
         "payload_kg": if payload_applies { finite_or_null(raw.payload_kg) } else { serde_json::Value::Null },
         "circularisation_dv_m_s": if payload_applies { finite_or_null(raw.dv_circ_m_s) } else { serde_json::Value::Null },
         "aero_rudder_increments": problem.config().aero.include_rudder_increments,
@@ -411,7 +415,14 @@ fn print_human(problem: &AscentProblem, flight: &Flight, reference: bool, wall_m
         .map(|(n, v)| format!("{n}={v:.5}"))
         .collect();
     println!("  {}", fs.join(" "));
-    println!("  feasible: {}", ev.feasible);
+    if ev.feasible {
+        println!("  feasible: true (target reached within tolerance, q, Qdot, n_a held, trimmed)");
+    } else {
+        println!("  feasible: false");
+        for w in &ev.infeasible_reasons {
+            println!("    - {w}");
+        }
+    }
 }
 
 /// Writes the time history of `flight` as CSV (one row per recorded sample).

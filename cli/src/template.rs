@@ -37,7 +37,7 @@ fn ascent_template(phase: &str) -> String {
             "atmospheric acceleration from 350 m, 220 m/s to 48 km, 7 km/s: the standard problem of section 7.1",
             8,
             "{ alpha_deg = [0.0, 3.5], phi = [0.4, 1.0] }",
-            r#"["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf"]"#,
+            r#"["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf+p_trim"]"#,
             50,
         ),
         "pull-up" => (

@@ -16,7 +16,7 @@ use crate::env::constants::{G0_M_S2, M0_TAKEOFF_KG, M_DRY_KG, ROCKET_ISP_S};
 use crate::env::relative_circular_speed_m_s;
 use crate::guidance::{
     self, ControlParam, Guidance, GuidanceCommand, GuidanceInput, NodeLayout, NodeValues,
-    ParameterSet, ThrottleLimits, ThrustDirection, ThrustMagnitude,
+    ParameterSet, Steering, ThrottleLimits, ThrustDirection, ThrustMagnitude,
 };
 use crate::objectives::{
     evaluate_track, ConstraintLimits, ObjectiveError, ObjectiveSet, ObjectiveSpec, RawObjectives,
@@ -26,6 +26,7 @@ use crate::problem::{Bounds, EvalError, Problem};
 use crate::propagation::{
     Phase, PropagationConfig, RecordMode, Sample, Simulator, StopConditions, StopReason, Trajectory,
 };
+use crate::vehicle::ALPHA_MAX_DEG;
 use crate::vehicle::{AeroOptions, TvcMode};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -91,6 +92,12 @@ pub struct ControlBounds {
     pub eps_t_deg: Option<[f64; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ftvc: Option<[f64; 2]>,
+    /// Commanded flight-path angle nodes of the `gamma-*` sets, deg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma_deg: Option<[f64; 2]>,
+    /// Commanded flight-path angle rate nodes of the `gammadot-*` sets, deg/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma_dot_deg_s: Option<[f64; 2]>,
 }
 
 impl ControlBounds {
@@ -103,6 +110,8 @@ impl ControlBounds {
             throttle_factor: self.throttle_factor.or(other.throttle_factor),
             eps_t_deg: self.eps_t_deg.or(other.eps_t_deg),
             ftvc: self.ftvc.or(other.ftvc),
+            gamma_deg: self.gamma_deg.or(other.gamma_deg),
+            gamma_dot_deg_s: self.gamma_dot_deg_s.or(other.gamma_dot_deg_s),
         }
     }
 }
@@ -119,6 +128,13 @@ pub struct InitialControls {
     /// eps_T in degrees, or F_TVC.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub direction: Option<f64>,
+    /// gamma_c of the fixed first node (`gamma-*` sets), deg. Absent = the initial state's
+    /// flight-path angle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma_deg: Option<f64>,
+    /// gamma_dot_c of the fixed first node (`gammadot-*` sets), deg/s. Absent = 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma_dot_deg_s: Option<f64>,
 }
 
 impl InitialControls {
@@ -128,6 +144,8 @@ impl InitialControls {
             alpha_deg: self.alpha_deg.or(other.alpha_deg),
             magnitude: self.magnitude.or(other.magnitude),
             direction: self.direction.or(other.direction),
+            gamma_deg: self.gamma_deg.or(other.gamma_deg),
+            gamma_dot_deg_s: self.gamma_dot_deg_s.or(other.gamma_dot_deg_s),
         }
     }
 }
@@ -172,6 +190,49 @@ impl Default for PropagationSettings {
             max_time_s: 4_000.0,
             j2: true,
         }
+    }
+}
+
+/// Tolerances on the target state that `feasible` requires (fitness version 2). Absent = the
+/// phase's default: take-off |h_f - 350 m| <= 17.5 m (5 %) and |gamma_f - 25 deg| <= 1 deg
+/// (the velocity is the stop condition); acceleration |h_f - 48 km| <= 1,000 m (the velocity
+/// is the stop condition); pull-up and mission: the 408 km altitude is reached (the stop
+/// condition; no tolerance), and for the mission a payload >= 0 after the circularisation burn.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeasibilitySettings {
+    /// Largest |h_f - h_obj|, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alt_tol_m: Option<f64>,
+    /// Largest |gamma_f - gamma_obj|, deg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma_tol_deg: Option<f64>,
+}
+
+impl FeasibilitySettings {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// Target tolerances of one leg (resolved [`FeasibilitySettings`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct TargetTolerance {
+    alt_m: Option<f64>,
+    gamma_rad: Option<f64>,
+}
+
+fn default_tolerance(phase: Phase) -> TargetTolerance {
+    match phase {
+        Phase::TakeOff => TargetTolerance {
+            alt_m: Some(17.5),
+            gamma_rad: Some(1f64.to_radians()),
+        },
+        Phase::Acceleration => TargetTolerance {
+            alt_m: Some(1_000.0),
+            gamma_rad: None,
+        },
+        Phase::PullUp | Phase::Mission => TargetTolerance::default(),
     }
 }
 
@@ -221,6 +282,9 @@ pub struct AscentConfig {
     pub target: Option<TargetState>,
     pub aero: AeroOptions,
     pub propagation: PropagationSettings,
+    /// Target tolerances of `feasible` (single phases; the mission needs the 408 km altitude).
+    #[serde(skip_serializing_if = "FeasibilitySettings::is_default")]
+    pub feasibility: FeasibilitySettings,
     /// Mission only: per-phase overrides.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub take_off: Option<PhaseOverride>,
@@ -245,6 +309,7 @@ impl Default for AscentConfig {
             target: None,
             aero: AeroOptions::default(),
             propagation: PropagationSettings::default(),
+            feasibility: FeasibilitySettings::default(),
             take_off: None,
             acceleration: None,
             pull_up: None,
@@ -409,6 +474,14 @@ struct Leg {
     limits: ThrottleLimits,
     bounds_lower: Vec<f64>,
     bounds_upper: Vec<f64>,
+    /// Target tolerances `feasible` requires at the end of this leg (none for the legs of the
+    /// mission, which only have to reach their switching condition).
+    tolerance: TargetTolerance,
+    /// Closed-loop sets: the steering parameter of the fixed first node (gamma_c in rad or
+    /// gamma_dot_c in rad/s; None = from the leg's start state) and the steering's alpha range
+    /// (rad).
+    steer0: Option<f64>,
+    steer_alpha_rad: [f64; 2],
 }
 
 impl Leg {
@@ -441,6 +514,58 @@ impl Leg {
             }
             Phase::PullUp | Phase::Mission => matches!(r, StopReason::TargetAltitude),
         }
+    }
+
+    /// Why the flown leg misses its target (empty when it reached it).
+    fn target_misses(&self, traj: &Trajectory) -> Vec<String> {
+        let mut why = Vec::new();
+        if !self.success(&traj.stop_reason) {
+            let s = &traj.final_sample;
+            why.push(format!(
+                "{}: stopped by {} at t {:.1} s, h {:.0} m, V {:.1} m/s, gamma {:.2} deg \
+                 (target: {})",
+                phase_name(self.phase),
+                describe_stop(&traj.stop_reason),
+                s.t_s,
+                s.alt_m,
+                s.vel_m_s,
+                s.gamma_rad.to_degrees(),
+                match self.phase {
+                    Phase::TakeOff | Phase::Acceleration =>
+                        format!("V = {:.0} m/s", self.target.vel_m_s),
+                    Phase::PullUp | Phase::Mission => format!("h = {:.0} m", self.target.alt_m),
+                }
+            ));
+            return why;
+        }
+        let s = &traj.final_sample;
+        if let Some(tol) = self.tolerance.alt_m {
+            let err = s.alt_m - self.target.alt_m;
+            let within = err.abs() <= tol;
+            if !within {
+                why.push(format!(
+                    "{}: final h {:.1} m, target {:.0} +- {} m",
+                    phase_name(self.phase),
+                    s.alt_m,
+                    self.target.alt_m,
+                    tol
+                ));
+            }
+        }
+        if let Some(tol) = self.tolerance.gamma_rad {
+            let err = s.gamma_rad - self.target.gamma_deg.to_radians();
+            let within = err.abs() <= tol + 1e-12;
+            if !within {
+                why.push(format!(
+                    "{}: final gamma {:.2} deg, target {} +- {} deg",
+                    phase_name(self.phase),
+                    s.gamma_rad.to_degrees(),
+                    self.target.gamma_deg,
+                    tol.to_degrees()
+                ));
+            }
+        }
+        why
     }
 
     fn initial_state(&self) -> State {
@@ -485,9 +610,13 @@ impl<G: Guidance> Guidance for FixedFtvc<G> {
 pub struct Evaluation {
     pub raw: Vec<f64>,
     pub objectives: Vec<f64>,
-    /// Target reached (per phase) and no path-constraint violation; for the mission also a
-    /// non-negative payload.
+    /// The one definition of feasible (fitness version 2): the target state reached within
+    /// the stated tolerances ([`FeasibilitySettings`]; the 408 km altitude for the pull-up and
+    /// the mission), every path constraint held (q, Qdot, n_a) and trimmed flight throughout;
+    /// for the mission also a payload >= 0 after the circularisation burn.
     pub feasible: bool,
+    /// Why the evaluation is not feasible, one line per reason (empty when feasible).
+    pub infeasible_reasons: Vec<String>,
     pub stop_reason: StopReason,
     /// Stop reason of every leg flown (one for a single phase).
     pub leg_stop_reasons: Vec<StopReason>,
@@ -670,6 +799,30 @@ fn resolve_leg(
             return Err(AscentError::Invalid(format!("{k} is not finite")));
         }
     }
+    // Closed-loop sets: gamma_c / gamma_dot_c node bounds, the first node's value and the
+    // steering's alpha range (the vehicle's [0, 12] deg unless bounds.alpha_deg is given).
+    let (g_def, gd_def) = closed_loop_defaults(phase);
+    let g_range = check_range("gamma_deg", bounds.gamma_deg.unwrap_or(g_def))?;
+    let gd_range = check_range("gamma_dot_deg_s", bounds.gamma_dot_deg_s.unwrap_or(gd_def))?;
+    let steer_alpha_deg = match set.steering {
+        Steering::Alpha => a_range,
+        _ => check_range(
+            "alpha_deg",
+            bounds.alpha_deg.unwrap_or([0.0, ALPHA_MAX_DEG]),
+        )?,
+    };
+    let steer0 = match set.steering {
+        Steering::Alpha => None,
+        Steering::Gamma => init.gamma_deg.map(f64::to_radians),
+        Steering::GammaDot => Some(init.gamma_dot_deg_s.unwrap_or(0.0).to_radians()),
+    };
+    if let Some(v) = steer0 {
+        if !v.is_finite() {
+            return Err(AscentError::Invalid(
+                "initial_controls.gamma_deg / gamma_dot_deg_s is not finite".into(),
+            ));
+        }
+    }
     let nf = layout.n_free();
     let mut lo = Vec::with_capacity(layout.dim());
     let mut hi = Vec::with_capacity(layout.dim());
@@ -677,6 +830,8 @@ fn resolve_leg(
         let r = match p {
             ControlParam::EHat => e_range,
             ControlParam::Alpha => [a_range[0].to_radians(), a_range[1].to_radians()],
+            ControlParam::Gamma => [g_range[0].to_radians(), g_range[1].to_radians()],
+            ControlParam::GammaDot => [gd_range[0].to_radians(), gd_range[1].to_radians()],
             ControlParam::Phi | ControlParam::ThrottleFactor => mag_range,
             ControlParam::EpsT | ControlParam::Ftvc => dir_range,
         };
@@ -703,7 +858,26 @@ fn resolve_leg(
         limits,
         bounds_lower: lo,
         bounds_upper: hi,
+        tolerance: TargetTolerance::default(),
+        steer0,
+        steer_alpha_rad: [
+            steer_alpha_deg[0].to_radians(),
+            steer_alpha_deg[1].to_radians(),
+        ],
     })
+}
+
+/// Default bounds of the closed-loop node parameters of a phase: gamma_c in deg and
+/// gamma_dot_c in deg/s. gamma_c: [0, 30] deg in every phase (the acceleration starts at 25 deg
+/// and the thesis's flights climb at 0-5 deg afterwards). gamma_dot_c: take-off [-1, 5] deg/s
+/// (0.1 to 25 deg within seconds), acceleration [-1, 1] deg/s (25 deg to a few degrees within
+/// about a minute), pull-up [-0.5, 0.5] deg/s.
+fn closed_loop_defaults(phase: Phase) -> ([f64; 2], [f64; 2]) {
+    match phase {
+        Phase::TakeOff => ([0.0, 30.0], [-1.0, 5.0]),
+        Phase::Acceleration => ([0.0, 30.0], [-1.0, 1.0]),
+        Phase::PullUp | Phase::Mission => ([0.0, 30.0], [-0.5, 0.5]),
+    }
 }
 
 impl AscentProblem {
@@ -743,7 +917,7 @@ impl AscentProblem {
                         .into(),
                 ));
             }
-            legs.push(resolve_leg(
+            let mut leg = resolve_leg(
                 phase,
                 c.parameter_set.as_deref(),
                 c.nodes,
@@ -754,7 +928,33 @@ impl AscentProblem {
                 c.target,
                 c.constraints,
                 0,
-            )?);
+            )?;
+            let mut tol = default_tolerance(phase);
+            if let Some(a) = c.feasibility.alt_tol_m {
+                if !(a.is_finite() && a >= 0.0) {
+                    return Err(AscentError::Invalid(format!(
+                        "feasibility.alt_tol_m = {a} must be finite and >= 0"
+                    )));
+                }
+                tol.alt_m = Some(a);
+            }
+            if let Some(g) = c.feasibility.gamma_tol_deg {
+                if !(g.is_finite() && g >= 0.0) {
+                    return Err(AscentError::Invalid(format!(
+                        "feasibility.gamma_tol_deg = {g} must be finite and >= 0"
+                    )));
+                }
+                tol.gamma_rad = Some(g.to_radians());
+            }
+            leg.tolerance = tol;
+            legs.push(leg);
+        }
+        if phase == Phase::Mission && !c.feasibility.is_default() {
+            return Err(AscentError::Invalid(
+                "feasibility tolerances are for single phases; the mission must reach 408 km \
+                 and a payload >= 0"
+                    .into(),
+            ));
         }
         let bounds = Bounds {
             lower: legs.iter().flat_map(|l| l.bounds_lower.clone()).collect(),
@@ -866,21 +1066,22 @@ impl AscentProblem {
     /// Flies a decision vector and returns the trajectories and the evaluation.
     pub fn fly(&self, x: &[f64]) -> Result<Flight, EvalError> {
         guarded(|| {
-            let (flown, all_ok) = self.run_legs(x, &self.sim, &mut |_| {})?;
-            Ok(self.finish(flown, all_ok))
+            let flown = self.run_legs(x, &self.sim, &mut |_| {})?;
+            Ok(self.finish(flown, false))
         })
     }
 
     /// Flies every leg of `x` with `sim`, calling `observer` with every sample (the initial
-    /// one, every guidance step and the final refined one) of every leg. Returns the legs and
-    /// whether every leg reached its target. Unless `sim` records, the guidance-step samples
-    /// have no longitude, latitude or heading ([`Simulator::propagate_observed_track`]).
+    /// one, every guidance step and the final refined one) of every leg. Returns the legs
+    /// flown (the chain stops at the first leg that misses its stop condition). Unless `sim`
+    /// records, the guidance-step samples have no longitude, latitude or heading
+    /// ([`Simulator::propagate_observed_track`]).
     fn run_legs(
         &self,
         x: &[f64],
         sim: &Simulator,
         observer: &mut dyn FnMut(&Sample),
-    ) -> Result<(Vec<FlownLeg>, bool), EvalError> {
+    ) -> Result<Vec<FlownLeg>, EvalError> {
         self.bounds.check(x)?;
         let mut flown = Vec::with_capacity(self.legs.len());
         let mut state: Option<State> = None;
@@ -888,9 +1089,15 @@ impl AscentProblem {
             let start = state.unwrap_or_else(|| leg.initial_state());
             let sph = dynamics::to_spherical(&start);
             let e_hat0 = (G0_M_S2 * sph.alt_m + 0.5 * sph.vel_m_s * sph.vel_m_s) / leg.e_final();
+            let steer0 = match leg.layout.set.steering {
+                Steering::Alpha => leg.alpha0_rad,
+                // gamma_c of the first node: the leg's start flight-path angle unless given.
+                Steering::Gamma => leg.steer0.unwrap_or(sph.gamma_rad),
+                Steering::GammaDot => leg.steer0.unwrap_or(0.0),
+            };
             let initial = NodeValues {
                 e_hat: e_hat0,
-                alpha_rad: leg.alpha0_rad,
+                alpha_rad: steer0,
                 magnitude: leg.magnitude0,
                 direction: leg.direction0,
             };
@@ -898,7 +1105,13 @@ impl AscentProblem {
             let g = leg
                 .layout
                 .decode_with(xs, &initial, leg.limits)
-                .map_err(|e| EvalError::Failed(format!("{}: {e}", phase_name(leg.phase))))?;
+                .map_err(|e| EvalError::Failed(format!("{}: {e}", phase_name(leg.phase))))?
+                .with_steering(
+                    leg.alpha0_rad
+                        .clamp(leg.steer_alpha_rad[0], leg.steer_alpha_rad[1]),
+                    leg.steer_alpha_rad[0],
+                    leg.steer_alpha_rad[1],
+                );
             let stop = leg.stop();
             // The observers here read only `track_point` fields (or nothing).
             let traj = match leg.fixed_ftvc {
@@ -921,28 +1134,22 @@ impl AscentProblem {
                 break;
             }
         }
-        let all_ok = flown.len() == self.legs.len()
-            && flown
-                .iter()
-                .zip(&self.legs)
-                .all(|(f, l)| l.success(&f.trajectory.stop_reason));
-        Ok((flown, all_ok))
+        Ok(flown)
     }
 
     /// Flies the reference guidance of MODEL.md for this problem's phase
     /// ([`crate::propagation::fly_reference`]: reference initial state and stop conditions; the
     /// pull-up is the Table 6.1 check, stopped at gamma < 0; the mission is flown as one merged
-    /// trajectory). The objectives are measured against this problem's targets; feasibility
-    /// requires a nominal stop ([`StopReason::is_nominal`]).
+    /// trajectory). The objectives are measured against this problem's targets, and
+    /// feasibility is judged by the same rules as [`AscentProblem::evaluate`] (the reference
+    /// runs report `feasible: false` with their reasons where they miss).
     pub fn fly_reference(&self) -> Flight {
         let traj = crate::propagation::fly_reference(self.phase, &self.sim);
-        let ok = traj.stop_reason.is_nominal()
-            && (self.phase != Phase::Mission || traj.stop_reason == StopReason::TargetAltitude);
         let legs = vec![FlownLeg {
             phase: self.phase,
             trajectory: traj,
         }];
-        self.finish(legs, ok)
+        self.finish(legs, true)
     }
 
     /// Evaluates a decision vector: raw components, objectives, feasibility, stop reason.
@@ -951,9 +1158,9 @@ impl AscentProblem {
     /// [`AscentProblem::fly`], without storing the trajectory).
     pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation, EvalError> {
         let mut acc = TrackAccumulator::new(&self.spec);
-        let (legs, all_ok) = self.run_legs(x, &self.sim_fast, &mut |s| acc.push(track_point(s)))?;
+        let legs = self.run_legs(x, &self.sim_fast, &mut |s| acc.push(track_point(s)))?;
         let raw = acc.finish(self.extras(&legs));
-        Ok(self.evaluation(&legs, all_ok, raw))
+        Ok(self.evaluation(&legs, false, raw))
     }
 
     /// Objectives of flown legs.
@@ -963,17 +1170,88 @@ impl AscentProblem {
         }
     }
 
-    fn finish(&self, legs: Vec<FlownLeg>, all_ok: bool) -> Flight {
+    /// `reference`: the legs are one reference flight of the problem's phase (the mission
+    /// merged into one trajectory).
+    fn finish(&self, legs: Vec<FlownLeg>, reference: bool) -> Flight {
         let points = legs
             .iter()
             .flat_map(|l| l.trajectory.samples.iter())
             .map(track_point);
         let raw = evaluate_track(points, &self.spec, self.extras(&legs));
-        let evaluation = self.evaluation(&legs, all_ok, raw);
+        let evaluation = self.evaluation(&legs, reference, raw);
         Flight { legs, evaluation }
     }
 
-    fn evaluation(&self, legs: &[FlownLeg], all_ok: bool, raw: RawObjectives) -> Evaluation {
+    /// Why a flight is not feasible (empty when it is): the one definition of feasible.
+    fn infeasible_reasons(
+        &self,
+        legs: &[FlownLeg],
+        reference: bool,
+        raw: &RawObjectives,
+    ) -> Vec<String> {
+        let mut why = Vec::new();
+        if reference && self.phase == Phase::Mission {
+            // One merged reference flight: it must end at the orbit altitude.
+            if let Some(l) = legs.last() {
+                let mut leg = self.legs[self.legs.len() - 1].clone();
+                leg.phase = Phase::Mission;
+                why.extend(leg.target_misses(&l.trajectory));
+            }
+        } else {
+            for (flown, leg) in legs.iter().zip(&self.legs) {
+                let misses = leg.target_misses(&flown.trajectory);
+                let stopped = !leg.success(&flown.trajectory.stop_reason);
+                why.extend(misses);
+                if stopped {
+                    break;
+                }
+            }
+            if legs.len() < self.legs.len() && why.is_empty() {
+                why.push("not every phase was flown".into());
+            }
+        }
+        if legs.is_empty() {
+            why.push("nothing flown".into());
+        }
+        let lim = self.spec.limits;
+        if raw.p_q > 0.0 {
+            why.push(format!(
+                "q: max {:.0} Pa > {:.0} Pa for {:.1} s",
+                raw.max_q_pa, lim.q_max_pa, raw.t_viol_q_s
+            ));
+        }
+        if raw.p_qdot > 0.0 {
+            why.push(format!(
+                "Qdot: max {:.0} kW/m^2 > {:.0} kW/m^2 for {:.1} s",
+                raw.max_qdot_w_m2 / 1e3,
+                lim.qdot_max_w_m2 / 1e3,
+                raw.t_viol_qdot_s
+            ));
+        }
+        if raw.p_na > 0.0 {
+            why.push(format!(
+                "n_a: max {:.3} g > {} g for {:.1} s",
+                raw.max_n_a_g, lim.n_a_max_g, raw.t_viol_na_s
+            ));
+        }
+        if raw.p_trim > 0.0 {
+            why.push(format!(
+                "trim: untrimmed for {:.1} s, max residual pitching moment {:.3} MN m",
+                raw.t_untrimmed_s,
+                raw.max_m_res_nm / 1e6
+            ));
+        }
+        let payload_ok = raw.payload_kg >= 0.0;
+        if self.phase == Phase::Mission && !payload_ok {
+            why.push(format!(
+                "payload: {:.0} kg < 0 after the circularisation burn of {:.1} m/s",
+                raw.payload_kg, raw.dv_circ_m_s
+            ));
+        }
+        why
+    }
+
+    fn evaluation(&self, legs: &[FlownLeg], reference: bool, raw: RawObjectives) -> Evaluation {
         let leg_stop_reasons: Vec<StopReason> = legs
             .iter()
             .map(|l| l.trajectory.stop_reason.clone())
@@ -982,18 +1260,32 @@ impl AscentProblem {
             .last()
             .cloned()
             .unwrap_or(StopReason::NonFinite("nothing flown".into()));
-        let feasible = all_ok
-            && raw.constraints_satisfied()
-            && (self.phase != Phase::Mission || raw.payload_kg >= 0.0);
+        let infeasible_reasons = self.infeasible_reasons(legs, reference, &raw);
+        let feasible = infeasible_reasons.is_empty();
         let raw_vec = raw.to_vec();
         let objectives = self.objectives.compose(&raw_vec);
         Evaluation {
             raw: raw_vec,
             objectives,
             feasible,
+            infeasible_reasons,
             stop_reason,
             leg_stop_reasons,
         }
+    }
+}
+
+/// A stop reason in words.
+pub fn describe_stop(r: &StopReason) -> String {
+    match r {
+        StopReason::TargetVelocity => "the target velocity".into(),
+        StopReason::TargetEnergy => "the target energy".into(),
+        StopReason::TargetAltitude => "the target altitude".into(),
+        StopReason::Crash => "a crash".into(),
+        StopReason::FuelExhausted => "fuel exhaustion".into(),
+        StopReason::TimeLimit => "the time limit".into(),
+        StopReason::GammaNegative => "gamma < 0 (apex)".into(),
+        StopReason::NonFinite(w) => format!("a non-finite value ({w})"),
     }
 }
 
@@ -1026,6 +1318,7 @@ pub fn track_point(s: &Sample) -> TrackPoint {
         qdot_w_m2: s.qdot_w_m2,
         n_a_g: s.n_a_g,
         mass_kg: s.mass_kg,
+        residual_moment_nm: s.residual_moment_nm,
     }
 }
 

@@ -44,7 +44,9 @@ pub enum ObjectiveError {
 ///
 /// Costs and penalties (dimensionless, section 5.3): `c_E` (5.27), `p_Emon` (5.34), `c_fm` (5.28),
 /// `p_fm` (5.39–5.42), `c_Q` (5.29), `p_q` (5.30), `p_qdot` (5.31), `p_na` (5.32), `p_nf` (5.35),
-/// `p_gamma` (5.36–5.38), `c_pl` (= -payload / m0, minimisable payload). Evaluation objectives
+/// `p_trim` (trim constraint: relative peak residual pitching moment plus its normalised time integral,
+/// like Eq 5.30 with limit 0 and [`TRIM_REFERENCE_MOMENT_NM`]), `p_gamma` (5.36–5.38), `c_pl`
+/// (= -payload / m0, minimisable payload). Evaluation objectives
 /// `f1`..`f7` (Table 7.1, Eq 7.1, 7.2). Diagnostics with units in the name (final state, extrema,
 /// maximum relative violations `viol_*`, untrimmed time, payload and circularisation delta-V).
 pub const RAW_NAMES: &[&str] = &[
@@ -57,6 +59,7 @@ pub const RAW_NAMES: &[&str] = &[
     "p_qdot",
     "p_na",
     "p_nf",
+    "p_trim",
     "p_gamma",
     "c_pl",
     "f1",
@@ -85,7 +88,30 @@ pub const RAW_NAMES: &[&str] = &[
     "t_viol_q_s",
     "t_viol_qdot_s",
     "t_viol_na_s",
+    "max_m_res_nm",
 ];
+
+/// Version of the fitness (the raw components and what `feasible` means). Stored runs record
+/// the version they were computed with; results of different versions are never compared
+/// silently.
+///
+/// - 1: the first wave (untrimmed flight only logged; `feasible` = the phase's stop reason and
+///   no q/Qdot/n_a violation).
+/// - 2: trim is a constraint (`p_trim` in f2, `feasible` needs trimmed flight throughout), one
+///   definition of feasible (the phase's target within stated tolerances, every path
+///   constraint, payload >= 0 for the mission), a tie between stop events resolves to the
+///   target.
+pub const FITNESS_VERSION: u32 = 2;
+
+/// Reference moment of `p_trim`, N m: 1 MN m, about the moment of the take-off weight
+/// (1.33 MN) at 0.75 m, and 1.7 times the largest residual (0.6 MN m) that optimised first-wave
+/// solutions flew with.
+pub const TRIM_REFERENCE_MOMENT_NM: f64 = 1.0e6;
+
+/// A residual pitching moment above this counts as untrimmed, N m (the trim solver leaves
+/// ~1e-4 N m of numerical residual when it succeeds; the propagator's
+/// `UNTRIMMED_MOMENT_NM`).
+pub const TRIM_TOLERANCE_NM: f64 = 1.0;
 
 /// Index of a raw component by name.
 pub fn raw_index(name: &str) -> Option<usize> {
@@ -178,6 +204,8 @@ pub struct TrackPoint {
     pub qdot_w_m2: f64,
     pub n_a_g: f64,
     pub mass_kg: f64,
+    /// Pitching moment the trim devices could not cancel (0 when trimmed), N m.
+    pub residual_moment_nm: f64,
 }
 
 impl TrackPoint {
@@ -191,6 +219,7 @@ impl TrackPoint {
             self.qdot_w_m2,
             self.n_a_g,
             self.mass_kg,
+            self.residual_moment_nm,
         ]
         .iter()
         .all(|v| v.is_finite())
@@ -210,6 +239,7 @@ pub struct RawObjectives {
     pub p_qdot: f64,
     pub p_na: f64,
     pub p_nf: f64,
+    pub p_trim: f64,
     pub p_gamma: f64,
     pub c_pl: f64,
     pub f1: f64,
@@ -239,6 +269,8 @@ pub struct RawObjectives {
     pub t_viol_q_s: f64,
     pub t_viol_qdot_s: f64,
     pub t_viol_na_s: f64,
+    /// Largest |residual pitching moment|, N m.
+    pub max_m_res_nm: f64,
 }
 
 impl RawObjectives {
@@ -254,6 +286,7 @@ impl RawObjectives {
             self.p_qdot,
             self.p_na,
             self.p_nf,
+            self.p_trim,
             self.p_gamma,
             self.c_pl,
             self.f1,
@@ -282,6 +315,7 @@ impl RawObjectives {
             self.t_viol_q_s,
             self.t_viol_qdot_s,
             self.t_viol_na_s,
+            self.max_m_res_nm,
         ]
     }
 
@@ -304,34 +338,36 @@ impl RawObjectives {
             p_qdot: r(6),
             p_na: r(7),
             p_nf: r(8),
-            p_gamma: r(9),
-            c_pl: r(10),
-            f1: r(11),
-            f2: r(12),
-            f3: r(13),
-            f4: r(14),
-            f5: r(15),
-            f6: r(16),
-            f7: r(17),
-            t_f_s: r(18),
-            h_f_m: r(19),
-            v_f_m_s: r(20),
-            gamma_f_deg: r(21),
-            m_f_kg: r(22),
-            fuel_kg: r(23),
-            e_hat_f: r(24),
-            max_q_pa: r(25),
-            max_qdot_w_m2: r(26),
-            max_n_a_g: r(27),
-            viol_q: r(28),
-            viol_qdot: r(29),
-            viol_na: r(30),
-            t_untrimmed_s: r(31),
-            payload_kg: r(32),
-            dv_circ_m_s: r(33),
-            t_viol_q_s: r(34),
-            t_viol_qdot_s: r(35),
-            t_viol_na_s: r(36),
+            p_trim: r(9),
+            p_gamma: r(10),
+            c_pl: r(11),
+            f1: r(12),
+            f2: r(13),
+            f3: r(14),
+            f4: r(15),
+            f5: r(16),
+            f6: r(17),
+            f7: r(18),
+            t_f_s: r(19),
+            h_f_m: r(20),
+            v_f_m_s: r(21),
+            gamma_f_deg: r(22),
+            m_f_kg: r(23),
+            fuel_kg: r(24),
+            e_hat_f: r(25),
+            max_q_pa: r(26),
+            max_qdot_w_m2: r(27),
+            max_n_a_g: r(28),
+            viol_q: r(29),
+            viol_qdot: r(30),
+            viol_na: r(31),
+            t_untrimmed_s: r(32),
+            payload_kg: r(33),
+            dv_circ_m_s: r(34),
+            t_viol_q_s: r(35),
+            t_viol_qdot_s: r(36),
+            t_viol_na_s: r(37),
+            max_m_res_nm: r(38),
         })
     }
 
@@ -353,9 +389,10 @@ impl RawObjectives {
         ]
     }
 
-    /// No path-constraint violation (q, Qdot, n_a all within their limits).
+    /// No path-constraint violation: q, Qdot and n_a within their limits and trimmed flight
+    /// throughout (`p_trim` = 0).
     pub fn constraints_satisfied(&self) -> bool {
-        self.p_q == 0.0 && self.p_qdot == 0.0 && self.p_na == 0.0
+        self.p_q == 0.0 && self.p_qdot == 0.0 && self.p_na == 0.0 && self.p_trim == 0.0
     }
 
     fn sanitised(mut self) -> Self {
@@ -416,6 +453,22 @@ pub fn constraint_penalty(max: f64, integral_excess: f64, limit: f64, t_f_s: f64
         0.0
     };
     (max - limit) / limit + integral_term
+}
+
+/// Trim penalty `p_trim`, shaped like Eq 5.30 with the limit 0: zero when the largest
+/// |residual moment| stays within [`TRIM_TOLERANCE_NM`] (trimmed throughout), otherwise
+/// max |M_res| / M_ref + integral(|M_res| dt) / (t_f M_ref) with M_ref =
+/// [`TRIM_REFERENCE_MOMENT_NM`].
+pub fn trim_penalty(max_abs_nm: f64, integral_abs_nm_s: f64, t_f_s: f64) -> f64 {
+    if max_abs_nm <= TRIM_TOLERANCE_NM {
+        return 0.0;
+    }
+    let integral_term = if t_f_s > 0.0 {
+        integral_abs_nm_s / (t_f_s * TRIM_REFERENCE_MOMENT_NM)
+    } else {
+        0.0
+    };
+    max_abs_nm / TRIM_REFERENCE_MOMENT_NM + integral_term
 }
 
 /// No-flight penalty, Eq 5.35.
@@ -531,6 +584,10 @@ pub struct TrackAccumulator<'a> {
     tq: f64,
     tqd: f64,
     tna: f64,
+    /// Largest |residual moment| and the integral of |residual moment| dt over the segments
+    /// with an end above [`TRIM_TOLERANCE_NM`].
+    mtrim: f64,
+    itrim: f64,
 }
 
 impl<'a> TrackAccumulator<'a> {
@@ -554,6 +611,8 @@ impl<'a> TrackAccumulator<'a> {
             tq: 0.0,
             tqd: 0.0,
             tna: 0.0,
+            mtrim: 0.0,
+            itrim: 0.0,
         }
     }
 
@@ -568,6 +627,8 @@ impl<'a> TrackAccumulator<'a> {
         self.mq = self.mq.max(p.q_pa);
         self.mqd = self.mqd.max(p.qdot_w_m2);
         self.mna = self.mna.max(p.n_a_g);
+        let m_res = p.residual_moment_nm.abs();
+        self.mtrim = self.mtrim.max(m_res);
         match self.prev {
             None => self.first = Some(p),
             Some(a) => {
@@ -591,6 +652,10 @@ impl<'a> TrackAccumulator<'a> {
                     if !(a.n_a_g <= lim.n_a_max_g && p.n_a_g <= lim.n_a_max_g) {
                         self.ina += exceedance_integral(a.n_a_g, p.n_a_g, lim.n_a_max_g, dt);
                         self.tna += time_above(a.n_a_g, p.n_a_g, lim.n_a_max_g, dt);
+                    }
+                    let a_res = a.residual_moment_nm.abs();
+                    if !(a_res <= TRIM_TOLERANCE_NM && m_res <= TRIM_TOLERANCE_NM) {
+                        self.itrim += 0.5 * (a_res + m_res) * dt;
                     }
                     // Eq 5.36 with |gamma| (the printed integrand is negative), and Eq 5.37:
                     // integral of max(gamma_dot, 0) dt = sum of the rises of gamma.
@@ -643,6 +708,7 @@ impl<'a> TrackAccumulator<'a> {
         let p_qdot = constraint_penalty(mqd, iqd, lim.qdot_max_w_m2, t_f);
         let p_na = constraint_penalty(mna, ina, lim.n_a_max_g, t_f);
         let p_nf = no_flight_penalty(e_hat_f, spec.no_flight_e_hat, spec.no_flight_k);
+        let p_trim = trim_penalty(self.mtrim, self.itrim, t_f);
         let rate = if spec.gamma_rate_penalty {
             gamma_rate_pos
         } else {
@@ -673,10 +739,11 @@ impl<'a> TrackAccumulator<'a> {
             p_qdot,
             p_na,
             p_nf,
+            p_trim,
             p_gamma,
             c_pl: -payload / spec.m0_norm_kg,
             f1: c_e + p_emon,
-            f2: p_q + p_qdot + p_na + p_nf,
+            f2: p_q + p_qdot + p_na + p_nf + p_trim,
             f3: p_gamma,
             f4: c_fm + p_fm,
             f5: c_q + c_e,
@@ -701,6 +768,7 @@ impl<'a> TrackAccumulator<'a> {
             t_viol_q_s: self.tq,
             t_viol_qdot_s: self.tqd,
             t_viol_na_s: self.tna,
+            max_m_res_nm: self.mtrim,
         }
         .sanitised()
     }
@@ -722,6 +790,7 @@ fn empty_flight(spec: &ObjectiveSpec, extras: TrackExtras) -> RawObjectives {
         p_qdot: 0.0,
         p_na: 0.0,
         p_nf,
+        p_trim: 0.0,
         p_gamma: 0.0,
         c_pl: 1.0,
         f1: 1.0,
@@ -750,6 +819,7 @@ fn empty_flight(spec: &ObjectiveSpec, extras: TrackExtras) -> RawObjectives {
         t_viol_q_s: 0.0,
         t_viol_qdot_s: 0.0,
         t_viol_na_s: 0.0,
+        max_m_res_nm: 0.0,
     }
     .sanitised()
 }
@@ -954,6 +1024,7 @@ mod tests {
             qdot_w_m2: qd,
             n_a_g: na,
             mass_kg: m,
+            residual_moment_nm: 0.0,
         }
     }
 
@@ -1324,10 +1395,62 @@ mod tests {
         let raw = r.to_vec();
         let c = |e: &str| ObjectiveExpr::parse(e).unwrap().compose(&raw);
         assert!(close(r.f1, c("c_E+p_Emon"), 1e-15));
-        assert!(close(r.f2, c("p_q+p_qdot+p_na+p_nf"), 1e-15));
+        assert!(close(r.f2, c("p_q+p_qdot+p_na+p_nf+p_trim"), 1e-15));
         assert!(close(r.f3, c("p_gamma"), 1e-15));
         assert!(close(r.f4, c("c_fm+p_fm"), 1e-15));
         assert!(close(r.f5, c("c_Q+c_E"), 1e-15));
         assert!(r.p_q > 0.0 && r.p_qdot > 0.0 && r.p_na > 0.0);
+        assert_eq!(r.p_trim, 0.0);
+    }
+
+    /// p_trim by hand (definition in the module docs, the thesis's trim requirement of section
+    /// 3.3 "zero moment at every step" as a penalty shaped like Eq 5.30 with limit 0): residual
+    /// moments 0, 0.5 MN m, 0.5 MN m, 0 at t = 0, 10, 20, 30 s; the integral of |M| by the
+    /// trapezoid rule is 2.5 + 5 + 2.5 = 10 MN m s, so p_trim = 0.5 + 10 / (30 x 1) = 0.8333.
+    /// Exact to rounding (1e-12).
+    #[test]
+    fn val_p_trim_hand_calculation_and_trimmed_flight_is_free() {
+        let spec = ObjectiveSpec::acceleration();
+        let mk = |t: f64, m: f64| TrackPoint {
+            residual_moment_nm: m,
+            ..pt(t, 1_000.0 + t, 300.0 + t, 5.0, 1e4, 1e5, 0.5, 130_000.0 - t)
+        };
+        let pts = vec![
+            mk(0.0, 0.0),
+            mk(10.0, -0.5e6),
+            mk(20.0, 0.5e6),
+            mk(30.0, 0.0),
+        ];
+        let r = evaluate_track(pts.clone(), &spec, TrackExtras::default());
+        assert!(close(r.p_trim, 0.5 + 10.0 / 30.0, 1e-12), "{}", r.p_trim);
+        assert!(close(r.max_m_res_nm, 0.5e6, 1e-12));
+        assert!(close(
+            r.f2,
+            r.p_q + r.p_qdot + r.p_na + r.p_nf + r.p_trim,
+            1e-15
+        ));
+        assert!(!r.constraints_satisfied());
+        // Within the 1 N m tolerance: free, and the constraints hold.
+        let trimmed: Vec<TrackPoint> = pts
+            .iter()
+            .map(|p| TrackPoint {
+                residual_moment_nm: 0.9 * p.residual_moment_nm.signum(),
+                ..*p
+            })
+            .collect();
+        let r = evaluate_track(trimmed, &spec, TrackExtras::default());
+        assert_eq!(r.p_trim, 0.0);
+        assert!(r.constraints_satisfied());
+        // Just above it: a penalty, however small.
+        let barely: Vec<TrackPoint> = pts
+            .iter()
+            .map(|p| TrackPoint {
+                residual_moment_nm: 1.5 * p.residual_moment_nm.signum(),
+                ..*p
+            })
+            .collect();
+        let r = evaluate_track(barely, &spec, TrackExtras::default());
+        assert!(r.p_trim > 0.0 && r.p_trim < 1e-5);
+        assert!(!r.constraints_satisfied());
     }
 }

@@ -768,6 +768,7 @@ impl Simulator {
                 drag_n: forces.drag_n,
                 lift_n: forces.lift_n,
                 alpha_rad: held.alpha_rad,
+                elevon_deg: held.elevon_deg,
                 eps_t_rad: held.eps_t_rad,
                 phi: held.phi,
                 on_ground: flags.on_ground,
@@ -878,7 +879,8 @@ impl Simulator {
                         self.rk4(&y, &k1, &mut held, flags.on_ground, theta * h)
                     };
                     let y_end = if y_end.is_finite() { y_end } else { y_new };
-                    return self.finish(traj, y_end, held, flags, stop, ev.reason(), true);
+                    let reason = target_wins_tie(ev, &y_end, stop, &flags);
+                    return self.finish(traj, y_end, held, flags, stop, reason, true);
                 }
                 let mut y_next = y_new;
                 kin_next = Some(kin);
@@ -1387,6 +1389,21 @@ fn event_value_kin(
             (stop.stop_on_gamma_negative && flags.gamma_armed).then_some(-kin.sin_gamma)
         }
     }
+}
+
+/// A tie between stop events resolves to the target stop: when the flight stops for another
+/// event (gamma < 0, a crash, fuel, ...) at a state that has also reached a target (velocity,
+/// energy, altitude), the reason is the target. A pull-up whose apex is at 408,000.0006 m has
+/// reached 408 km. Only the reason changes, never the state.
+fn target_wins_tie(ev: Event, y_end: &State, stop: &StopConditions, flags: &Flags) -> StopReason {
+    if matches!(ev, Event::Velocity | Event::Energy | Event::Altitude) {
+        return ev.reason();
+    }
+    let kin = Kinematics::of(y_end);
+    [Event::Velocity, Event::Energy, Event::Altitude]
+        .into_iter()
+        .find(|&t| event_value_kin(t, &kin, y_end.mass_kg, stop, flags).is_some_and(|g| g >= 0.0))
+        .map_or(ev.reason(), Event::reason)
 }
 
 /// Replaces non-finite components by 0 (so a failed trajectory still carries finite numbers).

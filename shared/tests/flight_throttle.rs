@@ -39,6 +39,7 @@ fn input(vehicle: &Vehicle, q_pa: f64, qdot_w_m2: f64, n_a_g: f64) -> GuidanceIn
         drag_n: 2.0e5,
         lift_n: 8.0e5,
         alpha_rad: 0.03,
+        elevon_deg: 0.0,
         eps_t_rad: 0.0,
         phi: 0.8,
         on_ground: false,

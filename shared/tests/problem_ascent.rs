@@ -327,20 +327,20 @@ fn diverging_trajectory_gives_finite_objectives() {
 #[test]
 fn val_table_7_2_objective_sets_compose() {
     let cases: [&[&str]; 6] = [
-        &["c_E+p_Emon", "p_q+p_qdot+p_na"],
-        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf"],
-        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_gamma"],
-        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf+p_gamma"],
-        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf", "p_gamma"],
+        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_trim"],
+        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf+p_trim"],
+        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_trim+p_gamma"],
+        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf+p_trim+p_gamma"],
+        &["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf+p_trim", "p_gamma"],
         &["f1", "f2+f3"],
     ];
     let p = AscentProblem::standard().unwrap();
     let ev = p.evaluate(&bench_x()).unwrap();
     let r = ev.raw_objectives();
     let expect: [Vec<f64>; 6] = [
-        vec![r.c_E + r.p_Emon, r.p_q + r.p_qdot + r.p_na],
+        vec![r.c_E + r.p_Emon, r.p_q + r.p_qdot + r.p_na + r.p_trim],
         vec![r.f1, r.f2],
-        vec![r.f1, r.p_q + r.p_qdot + r.p_na + r.p_gamma],
+        vec![r.f1, r.p_q + r.p_qdot + r.p_na + r.p_trim + r.p_gamma],
         vec![r.f1, r.f2 + r.p_gamma],
         vec![r.f1, r.f2, r.f3],
         vec![r.f1, r.f2 + r.f3],

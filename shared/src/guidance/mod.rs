@@ -7,10 +7,12 @@
 //! [`GuidanceCommand`] that is held constant until the next guidance step (zero-order hold).
 //! Pure: no I/O, no allocation per call.
 
+pub mod closed_loop;
 pub mod hermite;
 pub mod reference;
 pub mod throttle;
 
+pub use closed_loop::{NodeSteering, Steering};
 pub use hermite::MonotoneHermite;
 pub use throttle::{ThrottleLaw, ThrottleLimits};
 
@@ -21,7 +23,7 @@ use serde::{Deserialize, Serialize};
 /// Errors of the guidance set-up (decoding decision vectors, parsing names, building splines).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GuidanceError {
-    #[error("unknown parameter set {0:?} (expected one of alpha-phi, alpha-phi-eps, alpha-phi-ftvc, alpha-ft, alpha-ft-eps, alpha-ft-ftvc, alpha-law, alpha-law-eps, alpha-law-ftvc)")]
+    #[error("unknown parameter set {0:?} (expected one of alpha-phi, alpha-phi-eps, alpha-phi-ftvc, alpha-ft, alpha-ft-eps, alpha-ft-ftvc, alpha-law, alpha-law-eps, alpha-law-ftvc (Table 4.1), or a closed-loop set: the same names with gamma- or gammadot- instead of alpha-, e.g. gamma-law, gammadot-law-ftvc)")]
     UnknownParameterSet(String),
     #[error("decision vector has length {got}, expected {expected}")]
     WrongLength { expected: usize, got: usize },
@@ -67,6 +69,10 @@ pub enum ControlParam {
     EHat,
     /// Angle of attack, rad.
     Alpha,
+    /// Commanded flight-path angle gamma_c, rad (closed-loop `gamma-*` sets).
+    Gamma,
+    /// Commanded flight-path angle rate, rad/s (closed-loop `gammadot-*` sets).
+    GammaDot,
     /// Equivalence ratio.
     Phi,
     /// Throttle factor F_T.
@@ -77,11 +83,15 @@ pub enum ControlParam {
     Ftvc,
 }
 
-/// A row of Table 4.1: thrust-magnitude and thrust-direction settings.
+/// A row of Table 4.1 (thrust-magnitude and thrust-direction settings, alpha nodes), or one of
+/// its closed-loop variants (gamma_c or gamma_dot_c nodes instead of alpha, thesis section 8.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct ParameterSet {
     pub magnitude: ThrustMagnitude,
     pub direction: ThrustDirection,
+    /// What the second node parameter sets (alpha for the nine sets of Table 4.1).
+    #[serde(default)]
+    pub steering: Steering,
 }
 
 impl ParameterSet {
@@ -106,39 +116,93 @@ impl ParameterSet {
         Self {
             magnitude,
             direction,
+            steering: Steering::Alpha,
         }
     }
 
-    /// Parses `alpha-{phi|ft|law}[-{eps|ftvc}]` (case-insensitive).
+    /// The same thrust settings with another steering.
+    pub const fn with_steering(self, steering: Steering) -> Self {
+        Self {
+            magnitude: self.magnitude,
+            direction: self.direction,
+            steering,
+        }
+    }
+
+    /// The nine sets of Table 4.1 with gamma_c nodes, then the nine with gamma_dot_c nodes
+    /// (closed loop, thesis section 8.2), in the table's order.
+    pub fn closed_loop() -> Vec<ParameterSet> {
+        [Steering::Gamma, Steering::GammaDot]
+            .iter()
+            .flat_map(|&st| Self::ALL.iter().map(move |p| p.with_steering(st)))
+            .collect()
+    }
+
+    /// Every set: Table 4.1 and the closed-loop variants.
+    pub fn every() -> Vec<ParameterSet> {
+        let mut v = Self::ALL.to_vec();
+        v.extend(Self::closed_loop());
+        v
+    }
+
+    /// Parses `{alpha|gamma|gammadot}-{phi|ft|law}[-{eps|ftvc}]` (case-insensitive).
     pub fn parse(s: &str) -> Result<Self, GuidanceError> {
         let lower = s.trim().to_ascii_lowercase();
-        Self::ALL
-            .iter()
-            .copied()
+        Self::every()
+            .into_iter()
             .find(|p| p.name() == lower)
             .ok_or_else(|| GuidanceError::UnknownParameterSet(s.to_string()))
     }
 
-    /// Canonical name, e.g. `alpha-phi-eps`.
+    /// Canonical name, e.g. `alpha-phi-eps`, `gamma-law`, `gammadot-law-ftvc`.
     pub fn name(&self) -> &'static str {
+        use Steering as S;
         use ThrustDirection as D;
         use ThrustMagnitude as M;
-        match (self.magnitude, self.direction) {
-            (M::Phi, D::NoTvc) => "alpha-phi",
-            (M::Phi, D::EpsT) => "alpha-phi-eps",
-            (M::Phi, D::Ftvc) => "alpha-phi-ftvc",
-            (M::ThrottleFactor, D::NoTvc) => "alpha-ft",
-            (M::ThrottleFactor, D::EpsT) => "alpha-ft-eps",
-            (M::ThrottleFactor, D::Ftvc) => "alpha-ft-ftvc",
-            (M::ThrottleLaw, D::NoTvc) => "alpha-law",
-            (M::ThrottleLaw, D::EpsT) => "alpha-law-eps",
-            (M::ThrottleLaw, D::Ftvc) => "alpha-law-ftvc",
+        match (self.steering, self.magnitude, self.direction) {
+            (S::Alpha, M::Phi, D::NoTvc) => "alpha-phi",
+            (S::Alpha, M::Phi, D::EpsT) => "alpha-phi-eps",
+            (S::Alpha, M::Phi, D::Ftvc) => "alpha-phi-ftvc",
+            (S::Alpha, M::ThrottleFactor, D::NoTvc) => "alpha-ft",
+            (S::Alpha, M::ThrottleFactor, D::EpsT) => "alpha-ft-eps",
+            (S::Alpha, M::ThrottleFactor, D::Ftvc) => "alpha-ft-ftvc",
+            (S::Alpha, M::ThrottleLaw, D::NoTvc) => "alpha-law",
+            (S::Alpha, M::ThrottleLaw, D::EpsT) => "alpha-law-eps",
+            (S::Alpha, M::ThrottleLaw, D::Ftvc) => "alpha-law-ftvc",
+            (S::Gamma, M::Phi, D::NoTvc) => "gamma-phi",
+            (S::Gamma, M::Phi, D::EpsT) => "gamma-phi-eps",
+            (S::Gamma, M::Phi, D::Ftvc) => "gamma-phi-ftvc",
+            (S::Gamma, M::ThrottleFactor, D::NoTvc) => "gamma-ft",
+            (S::Gamma, M::ThrottleFactor, D::EpsT) => "gamma-ft-eps",
+            (S::Gamma, M::ThrottleFactor, D::Ftvc) => "gamma-ft-ftvc",
+            (S::Gamma, M::ThrottleLaw, D::NoTvc) => "gamma-law",
+            (S::Gamma, M::ThrottleLaw, D::EpsT) => "gamma-law-eps",
+            (S::Gamma, M::ThrottleLaw, D::Ftvc) => "gamma-law-ftvc",
+            (S::GammaDot, M::Phi, D::NoTvc) => "gammadot-phi",
+            (S::GammaDot, M::Phi, D::EpsT) => "gammadot-phi-eps",
+            (S::GammaDot, M::Phi, D::Ftvc) => "gammadot-phi-ftvc",
+            (S::GammaDot, M::ThrottleFactor, D::NoTvc) => "gammadot-ft",
+            (S::GammaDot, M::ThrottleFactor, D::EpsT) => "gammadot-ft-eps",
+            (S::GammaDot, M::ThrottleFactor, D::Ftvc) => "gammadot-ft-ftvc",
+            (S::GammaDot, M::ThrottleLaw, D::NoTvc) => "gammadot-law",
+            (S::GammaDot, M::ThrottleLaw, D::EpsT) => "gammadot-law-eps",
+            (S::GammaDot, M::ThrottleLaw, D::Ftvc) => "gammadot-law-ftvc",
         }
     }
 
-    /// The parameters of the decision vector, in layout order (Table 4.1 last column).
+    /// The second node parameter: alpha, gamma_c or gamma_dot_c.
+    pub fn steering_param(&self) -> ControlParam {
+        match self.steering {
+            Steering::Alpha => ControlParam::Alpha,
+            Steering::Gamma => ControlParam::Gamma,
+            Steering::GammaDot => ControlParam::GammaDot,
+        }
+    }
+
+    /// The parameters of the decision vector, in layout order (Table 4.1 last column; the
+    /// closed-loop sets have gamma_c or gamma_dot_c in alpha's place).
     pub fn params(&self) -> Vec<ControlParam> {
-        let mut v = vec![ControlParam::EHat, ControlParam::Alpha];
+        let mut v = vec![ControlParam::EHat, self.steering_param()];
         match self.magnitude {
             ThrustMagnitude::Phi => v.push(ControlParam::Phi),
             ThrustMagnitude::ThrottleFactor => v.push(ControlParam::ThrottleFactor),
@@ -169,6 +233,8 @@ impl std::fmt::Display for ParameterSet {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NodeValues {
     pub e_hat: f64,
+    /// The steering parameter: alpha (rad), gamma_c (rad) or gamma_dot_c (rad/s), depending on
+    /// the parameter set.
     pub alpha_rad: f64,
     /// phi or F_T, depending on the parameter set (unused for the throttle law).
     pub magnitude: f64,
@@ -280,7 +346,7 @@ impl NodeLayout {
         for k in 0..nf {
             nodes.push((
                 x[self.index(ControlParam::EHat, k).unwrap_or(k)],
-                get(ControlParam::Alpha, k, initial.alpha_rad),
+                get(self.set.steering_param(), k, initial.alpha_rad),
                 get(mag_param, k, initial.magnitude),
                 get(dir_param, k, initial.direction),
                 false,
@@ -324,6 +390,7 @@ impl NodeLayout {
             magnitude: MonotoneHermite::new(xs.clone(), cm)?,
             direction: MonotoneHermite::new(xs, cd)?,
             law: ThrottleLaw::new(limits),
+            steer: NodeSteering::new(0.0, 0.0, 12f64.to_radians()),
             e_hat0: initial.e_hat,
             hints: [0; 3],
         })
@@ -369,6 +436,8 @@ pub struct GuidanceInput<'a> {
     pub lift_n: f64,
     /// Held angle of attack, rad.
     pub alpha_rad: f64,
+    /// Held elevon deflection (the trim of the held command), deg.
+    pub elevon_deg: f64,
     /// Held thrust-elevation angle, rad.
     pub eps_t_rad: f64,
     /// Held equivalence ratio.
@@ -456,11 +525,15 @@ pub trait Guidance {
 #[derive(Clone, Debug)]
 pub struct NodeGuidance {
     pub set: ParameterSet,
+    /// The steering interpolant: alpha, gamma_c or gamma_dot_c over E_hat.
     pub alpha: MonotoneHermite,
     pub magnitude: MonotoneHermite,
     pub direction: MonotoneHermite,
     /// Used when `set.magnitude == ThrottleLaw`.
     pub law: ThrottleLaw,
+    /// Closed-loop steering (gamma and gamma_dot sets): its initial alpha and alpha range are
+    /// set by the problem ([`NodeGuidance::with_steering`]).
+    pub steer: NodeSteering,
     /// E_hat of the fixed first node (the initial state).
     pub e_hat0: f64,
     /// Node intervals of the last `command` (alpha, magnitude, direction), where the next
@@ -469,6 +542,17 @@ pub struct NodeGuidance {
 }
 
 impl NodeGuidance {
+    /// Sets the closed-loop steering's initial alpha and its alpha range (rad).
+    pub fn with_steering(
+        mut self,
+        alpha0_rad: f64,
+        alpha_min_rad: f64,
+        alpha_max_rad: f64,
+    ) -> Self {
+        self.steer = NodeSteering::new(alpha0_rad, alpha_min_rad, alpha_max_rad);
+        self
+    }
+
     fn at(&self, e_hat: f64) -> (f64, f64, f64) {
         (
             self.alpha.eval(e_hat),
@@ -503,8 +587,16 @@ impl Guidance for NodeGuidance {
             ThrustDirection::NoTvc => TvcMode::Off,
             _ => self.tvc(self.direction.eval_from(x, hd)),
         };
-        let alpha_rad = self.alpha.eval_from(x, ha);
+        let steer = self.alpha.eval_from(x, ha);
         self.hints = hints;
+        let alpha_rad = match self.set.steering {
+            Steering::Alpha => steer,
+            Steering::Gamma => {
+                let rate = self.steer.gamma_rate_step(input, steer);
+                self.steer.alpha_for_rate(input, rate)
+            }
+            Steering::GammaDot => self.steer.alpha_for_rate(input, steer),
+        };
         GuidanceCommand {
             alpha_rad,
             throttle,
@@ -513,7 +605,7 @@ impl Guidance for NodeGuidance {
     }
 
     fn needs_forces(&self) -> bool {
-        self.set.magnitude == ThrustMagnitude::ThrottleLaw
+        self.set.magnitude == ThrustMagnitude::ThrottleLaw || self.set.steering != Steering::Alpha
     }
 
     /// The throttle law reads the held thrust, drag and n_a only (Eq 4.36-4.40).
@@ -522,7 +614,11 @@ impl Guidance for NodeGuidance {
     }
 
     fn initial_command(&self) -> GuidanceCommand {
-        let (alpha, mag, dir) = self.at(self.e_hat0);
+        let (steer, mag, dir) = self.at(self.e_hat0);
+        let alpha = match self.set.steering {
+            Steering::Alpha => steer,
+            Steering::Gamma | Steering::GammaDot => self.steer.alpha0_rad,
+        };
         let throttle = match self.set.magnitude {
             ThrustMagnitude::Phi => ThrottleCommand::Phi(mag),
             ThrustMagnitude::ThrottleFactor => ThrottleCommand::ThrottleFactor(mag),

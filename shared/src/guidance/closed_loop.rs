@@ -1,0 +1,153 @@
+//! Closed-loop steering for the node guidance (thesis section 8.2, "Guidance Parameters": define
+//! the aerodynamic guidance by the flight-path angle or its rate instead of alpha, to remove the
+//! oscillation and the sensitivity of open-loop alpha schedules).
+//!
+//! - `gamma-*` sets: nodes of the commanded flight-path angle gamma_c over E_hat, tracked by the
+//!   gamma-alpha steering of MODEL.md: gamma_dot_c = K_p e + K_i int(e dt), e = gamma_c - gamma
+//!   (K_p 2 /s, K_i 1.8 /s^2, the integral frozen while alpha is saturated in the direction of
+//!   e).
+//! - `gammadot-*` sets: nodes of the commanded rate gamma_dot_c over E_hat, no feedback on gamma.
+//!
+//! Both then invert m V gamma_dot_c = F(alpha) + G for alpha (MODEL.md "Steering") with one
+//! Newton step from the held alpha_0, clamped to the steering's alpha range. To keep the cost
+//! of a guidance step near that of an alpha set (no extra trims), the terms are taken from what
+//! the propagator already evaluated, which differs from the reference guidance's version
+//! (`reference::GammaAlphaSteering`, three trims per step) as follows:
+//! - F(alpha_0) = L + T sin(alpha_0 - eps_T): the lift of the held controls at this state
+//!   (held elevon) and the held thrust;
+//! - F_alpha = q S dCL/dalpha (table slope over +0.1 deg at the held elevon and this Mach) +
+//!   T cos(alpha_0 - eps_T), floored at 0.2 (q S + T) per rad like MODEL.md's; the trim's change
+//!   of elevon with alpha is left out of the slope (it only sets how fast the Newton step
+//!   converges, not where it converges to);
+//! - G = m(-g cos gamma + V^2/r cos gamma + 2 omega V cos(lat) sin(chi) + omega^2 r cos(lat)
+//!   (cos(lat) cos gamma + sin(lat) sin gamma cos chi)) with the point-mass g = mu / r^2.
+
+use super::GuidanceInput;
+use crate::env::constants::{MU_M3_S2, OMEGA_E_RAD_S};
+use crate::guidance::reference::{F_ALPHA_FLOOR, K_GAMMA_I, K_GAMMA_P};
+use crate::vehicle::S_REF_M2;
+use serde::{Deserialize, Serialize};
+
+/// What the second parameter of a node sets (the steering of the parameter set).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Steering {
+    /// Angle of attack nodes (Table 4.1, open loop).
+    #[default]
+    Alpha,
+    /// Commanded flight-path angle nodes, tracked by gamma-alpha steering.
+    Gamma,
+    /// Commanded flight-path angle rate nodes, inverted for alpha.
+    GammaDot,
+}
+
+impl Steering {
+    /// Name prefix of the parameter sets (`alpha`, `gamma`, `gammadot`).
+    pub fn prefix(&self) -> &'static str {
+        match self {
+            Steering::Alpha => "alpha",
+            Steering::Gamma => "gamma",
+            Steering::GammaDot => "gammadot",
+        }
+    }
+}
+
+/// Step of the lift-slope difference, deg.
+pub const CL_SLOPE_STEP_DEG: f64 = 0.1;
+
+/// State of the closed-loop steering of one trajectory.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NodeSteering {
+    /// Integral of the flight-path angle error (gamma sets), rad s.
+    pub integral_rad_s: f64,
+    /// Initial angle of attack (held before the first guidance step), rad.
+    pub alpha0_rad: f64,
+    pub alpha_min_rad: f64,
+    pub alpha_max_rad: f64,
+}
+
+impl NodeSteering {
+    /// Steering from `alpha0_rad` within `[alpha_min_rad, alpha_max_rad]`.
+    pub fn new(alpha0_rad: f64, alpha_min_rad: f64, alpha_max_rad: f64) -> Self {
+        Self {
+            integral_rad_s: 0.0,
+            alpha0_rad,
+            alpha_min_rad,
+            alpha_max_rad,
+        }
+    }
+
+    /// Whether alpha is saturated in the direction that `e` asks for.
+    fn saturated(&self, alpha_rad: f64, e: f64) -> bool {
+        (alpha_rad >= self.alpha_max_rad - 1e-12 && e > 0.0)
+            || (alpha_rad <= self.alpha_min_rad + 1e-12 && e < 0.0)
+    }
+
+    /// Commanded rate of a `gamma` node value with integral state `integral` (the caller
+    /// integrates): gamma_dot_c = K_p e + K_i integral, and de/dt for the integral (0 while
+    /// alpha is saturated in the direction of e).
+    pub fn gamma_rate_command(
+        &self,
+        u: &GuidanceInput<'_>,
+        gamma_c: f64,
+        integral: f64,
+    ) -> (f64, f64) {
+        let e = gamma_c - u.sph.gamma_rad;
+        let de = if self.saturated(u.alpha_rad, e) {
+            0.0
+        } else {
+            e
+        };
+        (K_GAMMA_P * e + K_GAMMA_I * integral, de)
+    }
+
+    /// Hold mode: gamma_dot_c of a gamma node value, updating the integral over the guidance
+    /// step first (the order of `reference::GammaAlphaSteering`).
+    pub fn gamma_rate_step(&mut self, u: &GuidanceInput<'_>, gamma_c: f64) -> f64 {
+        let e = gamma_c - u.sph.gamma_rad;
+        if !self.saturated(u.alpha_rad, e) {
+            self.integral_rad_s += e * u.dt_s;
+        }
+        K_GAMMA_P * e + K_GAMMA_I * self.integral_rad_s
+    }
+
+    /// Angle of attack for the commanded flight-path angle rate (one Newton step from the
+    /// held alpha, see the module docs), clamped to the steering range.
+    pub fn alpha_for_rate(&self, u: &GuidanceInput<'_>, gamma_dot_c: f64) -> f64 {
+        let s = &u.sph;
+        let m = u.mass_kg;
+        let v = s.vel_m_s;
+        let r = u.radius_m;
+        let a0 = u.alpha_rad;
+        let t = u.thrust_n;
+        let (sg, cg) = s.gamma_rad.sin_cos();
+        let (sl, cl) = s.lat_rad.sin_cos();
+        let (sc, cc) = s.chi_rad.sin_cos();
+        let w = OMEGA_E_RAD_S;
+        let g = MU_M3_S2 / (r * r);
+        let g_term = m
+            * (-g * cg
+                + v * v / r * cg
+                + 2.0 * w * v * cl * sc
+                + w * w * r * cl * (cl * cg + sl * sg * cc));
+        let (sae, cae) = (a0 - u.eps_t_rad).sin_cos();
+        let f0 = u.lift_n + t * sae;
+        let qs = u.q_pa * S_REF_M2;
+        let aero = &u.vehicle.aero;
+        let a0_deg = a0.to_degrees();
+        let (cl0, _) = aero.lift_drag(u.mach, aero.alpha_cell(a0_deg), u.elevon_deg);
+        let (cl1, _) = aero.lift_drag(
+            u.mach,
+            aero.alpha_cell(a0_deg + CL_SLOPE_STEP_DEG),
+            u.elevon_deg,
+        );
+        let slope = (cl1 - cl0) / CL_SLOPE_STEP_DEG.to_radians();
+        let floor = F_ALPHA_FLOOR * (qs + t);
+        let f_a = (qs * slope + t * cae).max(floor);
+        let mut alpha = a0 + (m * v * gamma_dot_c - g_term - f0) / f_a;
+        if !alpha.is_finite() {
+            alpha = a0;
+        }
+        alpha.clamp(self.alpha_min_rad, self.alpha_max_rad)
+    }
+}
