@@ -52,6 +52,11 @@ pub struct SimulateArgs {
     /// Guidance step, s (default 0.2).
     #[arg(long = "guidance-dt", value_name = "S")]
     pub guidance_dt: Option<f64>,
+    /// Also re-fly the trajectory at half and a quarter of the steps and under small model
+    /// perturbations (density +1 %, thrust point +-1 m, start mass +0.5 %) and print the
+    /// changes and the verdict (robust: every change <= 1 % and feasibility unchanged).
+    #[arg(long)]
+    pub verify: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -207,6 +212,8 @@ pub fn run_simulate(a: SimulateArgs) -> Result<()> {
     };
     cfg.phase = phase_name(phase).to_string();
     apply_steps(&mut cfg, &a)?;
+    let cfg_verify = cfg.clone();
+    let bounds_verify = bounds.clone();
     let mut problem = AscentProblem::new(cfg)?;
     if let Some(b) = bounds {
         problem = problem.with_bounds(b)?;
@@ -236,6 +243,13 @@ pub fn run_simulate(a: SimulateArgs) -> Result<()> {
             .with_context(|| format!("writing {}", p.display()))?;
     }
     print_human(&problem, &flight, a.reference, wall_ms);
+    if a.verify {
+        let v = match &x_flown {
+            Some(x) => ascent_shared::verification::verify(&cfg_verify, bounds_verify.as_ref(), x)?,
+            None => ascent_shared::verification::verify_reference(&cfg_verify)?,
+        };
+        print_verification(&v);
+    }
     if let Some(dir) = &a.plots {
         let fmt = if a.png {
             ascent_plots::Format::Png
@@ -423,6 +437,39 @@ fn print_human(problem: &AscentProblem, flight: &Flight, reference: bool, wall_m
             println!("    - {w}");
         }
     }
+}
+
+/// Prints a verification table: one row per re-flight, the relative change of each quantity.
+pub(crate) fn print_verification(v: &ascent_shared::verification::Verification) {
+    use ascent_shared::verification::QUANTITIES;
+    println!("verification (relative changes against the nominal flight):");
+    let mut head = format!("  {:<16}", "re-flight");
+    for (_, label, _) in QUANTITIES {
+        head.push_str(&format!(" {label:>9}"));
+    }
+    head.push_str("  feasible");
+    println!("{head}");
+    for r in &v.reflights {
+        let mut line = format!("  {:<16}", r.name);
+        for c in &r.changes {
+            line.push_str(&format!(" {:>8.3}%", 100.0 * c));
+        }
+        line.push_str(&format!(
+            "  {}{}",
+            r.flown.feasible,
+            if r.feasible_unchanged {
+                ""
+            } else {
+                " (changed)"
+            }
+        ));
+        println!("{line}");
+    }
+    println!(
+        "  verdict: {} (largest change {:.3} %)",
+        v.verdict,
+        100.0 * v.max_change
+    );
 }
 
 /// Writes the time history of `flight` as CSV (one row per recorded sample).

@@ -215,6 +215,34 @@ impl FeasibilitySettings {
     }
 }
 
+/// Small model perturbations (the verification re-flies results under them). Default: none.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Perturbation {
+    /// Factor on the atmospheric density (1.01 = +1 %).
+    pub density_factor: f64,
+    /// Thrust point moved aft by this, m (MODEL.md: 19.10 m aft of the reference centre).
+    pub thrust_point_offset_m: f64,
+    /// Factor on the start mass of the (first) phase.
+    pub initial_mass_factor: f64,
+}
+
+impl Default for Perturbation {
+    fn default() -> Self {
+        Self {
+            density_factor: 1.0,
+            thrust_point_offset_m: 0.0,
+            initial_mass_factor: 1.0,
+        }
+    }
+}
+
+impl Perturbation {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// Target tolerances of one leg (resolved [`FeasibilitySettings`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct TargetTolerance {
@@ -285,6 +313,9 @@ pub struct AscentConfig {
     /// Target tolerances of `feasible` (single phases; the mission needs the 408 km altitude).
     #[serde(skip_serializing_if = "FeasibilitySettings::is_default")]
     pub feasibility: FeasibilitySettings,
+    /// Model perturbations (verification re-flights; none by default).
+    #[serde(skip_serializing_if = "Perturbation::is_default")]
+    pub perturbation: Perturbation,
     /// Mission only: per-phase overrides.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub take_off: Option<PhaseOverride>,
@@ -310,6 +341,7 @@ impl Default for AscentConfig {
             aero: AeroOptions::default(),
             propagation: PropagationSettings::default(),
             feasibility: FeasibilitySettings::default(),
+            perturbation: Perturbation::default(),
             take_off: None,
             acceleration: None,
             pull_up: None,
@@ -989,7 +1021,36 @@ impl AscentProblem {
                 return Err(AscentError::Invalid(format!("{k} = {v} must be positive")));
             }
         }
-        let sim = Simulator::new(PropagationConfig {
+        let pert = c.perturbation;
+        for (k, v, ok) in [
+            (
+                "perturbation.density_factor",
+                pert.density_factor,
+                pert.density_factor > 0.0,
+            ),
+            (
+                "perturbation.thrust_point_offset_m",
+                pert.thrust_point_offset_m,
+                pert.thrust_point_offset_m.abs() <= 10.0,
+            ),
+            (
+                "perturbation.initial_mass_factor",
+                pert.initial_mass_factor,
+                pert.initial_mass_factor > 0.0,
+            ),
+        ] {
+            if !(v.is_finite() && ok) {
+                return Err(AscentError::Invalid(format!(
+                    "{k} = {v} is out of range (factors > 0, offset within +-10 m)"
+                )));
+            }
+        }
+        if pert.initial_mass_factor != 1.0 {
+            if let Some(first) = legs.first_mut() {
+                first.state.mass_kg *= pert.initial_mass_factor;
+            }
+        }
+        let mut sim = Simulator::new(PropagationConfig {
             guidance_dt_s: p.guidance_dt_s,
             integration_dt_s: p.integration_dt_s,
             max_time_s: p.max_time_s,
@@ -998,6 +1059,8 @@ impl AscentProblem {
             j2: p.j2,
             ..PropagationConfig::default()
         });
+        sim.atmosphere.density_factor = pert.density_factor;
+        sim.vehicle.x_ct_m += pert.thrust_point_offset_m;
         let mut sim_fast = sim.clone();
         sim_fast.config.record = RecordMode::None;
         Ok(Self {

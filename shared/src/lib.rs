@@ -24,5 +24,6 @@ pub mod objectives;
 pub mod problem;
 pub mod propagation;
 pub mod vehicle;
+pub mod verification;
 
 pub use problem::{Bounds, EvalError, Problem};

@@ -150,3 +150,65 @@ fn trimmed_flight_has_no_trim_penalty() {
     assert!(raw(&ev, "max_m_res_nm") <= TRIM_TOLERANCE_NM);
     assert_eq!(raw(&ev, "p_trim"), 0.0);
 }
+
+/// Verification (re-flight at half and a quarter of the steps and under small perturbations).
+/// The closed-loop reference guidance is insensitive (MODEL.md: "fuel and time within about
+/// 1 % for dt 0.1/0.2 s, thrust point +-1 m, density +0.5 %"; the audit: 0.02 % at smaller
+/// steps): robust, every change within 1 %. The open-loop bench vector is an artefact of the
+/// 0.2 s guidance step (the audit: q_max and Qdot_max change by tens of per cent at smaller
+/// steps): not robust, and its largest step change is above 5 %.
+#[test]
+fn verification_separates_closed_loop_from_step_artefacts() {
+    use ascent_shared::verification::{variants, verify, verify_reference};
+    let cfg = AscentConfig::for_phase(Phase::Acceleration);
+    let names: Vec<String> = variants(&cfg).into_iter().map(|(n, _)| n).collect();
+    assert_eq!(
+        names,
+        [
+            "half-step",
+            "quarter-step",
+            "density+1%",
+            "thrust-point+1m",
+            "thrust-point-1m",
+            "mass+0.5%"
+        ]
+    );
+    let r = verify_reference(&cfg).unwrap();
+    assert!(r.robust, "{}", r.verdict);
+    assert!(r.max_change <= 0.01);
+    let quarter = &r.reflights[1];
+    assert!(
+        quarter.changes[0] < 0.001,
+        "fuel change {}",
+        quarter.changes[0]
+    );
+
+    let b = verify(&cfg, None, &bench_x()).unwrap();
+    assert!(!b.robust);
+    let step = b.reflights[0].max_change.max(b.reflights[1].max_change);
+    assert!(step > 0.05, "largest step change {step}");
+    assert!(b.verdict.starts_with("not robust"));
+}
+
+/// The perturbations act on the model: density +1 % raises the peak dynamic pressure of the
+/// reference flight's first seconds (q = rho V^2 / 2 at the same start state) by 1 %, and a
+/// start mass of +0.5 % is flown.
+#[test]
+fn perturbations_change_the_model() {
+    use ascent_shared::ascent::Perturbation;
+    let mut c = AscentConfig::for_phase(Phase::Acceleration);
+    let base = AscentProblem::new(c.clone()).unwrap().fly_reference();
+    c.perturbation = Perturbation {
+        density_factor: 1.01,
+        ..Perturbation::default()
+    };
+    let dense = AscentProblem::new(c.clone()).unwrap().fly_reference();
+    let q0 = base.legs[0].trajectory.samples[0].q_pa;
+    let q1 = dense.legs[0].trajectory.samples[0].q_pa;
+    assert!((q1 / q0 - 1.01).abs() < 1e-12, "{q1} / {q0}");
+    c.perturbation = Perturbation {
+        density_factor: 0.0,
+        ..Perturbation::default()
+    };
+    assert!(AscentProblem::new(c).is_err());
+}

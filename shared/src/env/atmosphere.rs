@@ -461,6 +461,9 @@ struct Interval {
 #[derive(Debug, Clone)]
 pub struct Us76 {
     intervals: std::sync::Arc<[Interval]>,
+    /// Factor on the density (1 = the standard; the verification's density perturbation).
+    /// The speed of sound is not changed.
+    pub density_factor: f64,
 }
 
 impl Default for Us76 {
@@ -557,7 +560,10 @@ impl Us76 {
             })
             .collect::<Vec<_>>()
             .into();
-        Self { intervals }
+        Self {
+            intervals,
+            density_factor: 1.0,
+        }
     }
 
     /// The spline interval of `alt_m` (clamped) and the offset in it, m.
@@ -587,7 +593,10 @@ impl Us76 {
         let (iv, t) = self.interval(alt_m);
         let ln_rho = cubic(&iv.ln_rho, t);
         let ln_p = cubic(&iv.ln_p, t);
-        (ln_rho.exp(), (GAMMA * (ln_p - ln_rho).exp()).sqrt())
+        (
+            ln_rho.exp() * self.density_factor,
+            (GAMMA * (ln_p - ln_rho).exp()).sqrt(),
+        )
     }
 
     /// Atmospheric state at geometric altitude `alt_m` (clamped to [-5 km, 1000 km]).
@@ -597,7 +606,7 @@ impl Us76 {
         let ln_rho = cubic(&iv.ln_rho, t);
         let ln_p = cubic(&iv.ln_p, t);
         let dln_rho = cubic_deriv(&iv.ln_rho, t);
-        let rho = ln_rho.exp();
+        let rho = ln_rho.exp() * self.density_factor;
         let scale_height = if dln_rho < -1e-12 {
             -1.0 / dln_rho
         } else {

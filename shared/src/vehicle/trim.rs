@@ -102,6 +102,9 @@ pub struct Vehicle {
     pub engine: Engine,
     /// TVC deflection limit, rad (25 deg, Table 3.1).
     pub max_eps_t_rad: f64,
+    /// Thrust point aft of the moment reference centre, m ([`X_CT_M`]; moved by the
+    /// verification's thrust-point perturbation).
+    pub x_ct_m: f64,
 }
 
 /// Tolerance of the elevon solve on |M_cg| / (q S c).
@@ -268,6 +271,7 @@ impl Vehicle {
             aero: AeroTables::wcc(opts),
             engine: Engine::wcc_surrogate(),
             max_eps_t_rad: 25f64.to_radians(),
+            x_ct_m: X_CT_M,
         }
     }
 
@@ -316,7 +320,7 @@ impl Vehicle {
             0.0
         };
         let x_cg = x_cg_m(input.mass_kg);
-        let arm = X_CT_M - x_cg;
+        let arm = self.x_ct_m - x_cg;
         let poly = self.aero.elevon_poly(input.mach, alpha.to_degrees());
         let moment = MomentPoly::new(&poly, x_cg / C_REF_M, cos_a, sin_a);
         let qsc = q * S_REF_M2 * C_REF_M;
