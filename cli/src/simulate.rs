@@ -52,6 +52,10 @@ pub struct SimulateArgs {
     /// Guidance step, s (default 0.2).
     #[arg(long = "guidance-dt", value_name = "S")]
     pub guidance_dt: Option<f64>,
+    /// When the guidance is evaluated: `hold` (once per guidance step, held; the thesis's
+    /// method) or `continuous` (at every integrator stage; the guidance step is not used).
+    #[arg(long = "guidance-mode", value_name = "hold|continuous")]
+    pub guidance_mode: Option<String>,
     /// Also re-fly the trajectory at half and a quarter of the steps and under small model
     /// perturbations (density +1 %, thrust point +-1 m, start mass +0.5 %) and print the
     /// changes and the verdict (robust: every change <= 1 % and feasibility unchanged).
@@ -180,6 +184,10 @@ fn apply_steps(cfg: &mut AscentConfig, a: &SimulateArgs) -> Result<()> {
             bail!("--guidance-dt must be a positive number of seconds, got {dt}");
         }
         cfg.propagation.guidance_dt_s = dt;
+    }
+    if let Some(m) = &a.guidance_mode {
+        cfg.propagation.guidance_mode = ascent_shared::guidance::GuidanceMode::parse(m)
+            .map_err(|e| anyhow!("--guidance-mode: {e}"))?;
     }
     Ok(())
 }
@@ -373,6 +381,7 @@ pub(crate) fn summary_json(
         "circularisation_dv_m_s": if payload_applies { finite_or_null(raw.dv_circ_m_s) } else { serde_json::Value::Null },
         "aero_rudder_increments": problem.config().aero.include_rudder_increments,
         "guidance_dt_s": problem.config().propagation.guidance_dt_s,
+        "guidance_mode": problem.config().propagation.guidance_mode.name(),
         "integration_dt_s": problem.config().propagation.integration_dt_s,
         "objectives": objectives,
         "composed_objectives": composed,

@@ -6,6 +6,9 @@
 //! `valgrind --tool=callgrind`, the difference between `bench 5` and `bench 1` divided by
 //! 4 x steps is the instruction count per RK4 step.
 //!
+//! `... --example sim_bench -- modes N` prints the cost per evaluation and per RK4 step of the
+//! alpha, gamma and gamma-dot sets in hold and continuous mode.
+//!
 //! `... --example sim_bench -- fingerprint` prints one line per case with a hash of the exact
 //! output (the JSON of every trajectory and evaluation: floats are printed round-trip exact, so
 //! equal hashes mean bit-identical results): the bench vector (evaluate and fly), the MODEL.md
@@ -90,6 +93,62 @@ fn bench(n: usize) {
         );
     }
     println!("evaluations per second: {:.2}", n as f64 / total_s);
+}
+
+/// Cost of the guidance sets and modes (issue #23: "an evaluation with a closed-loop set costs
+/// at most 1.5 times one with an alpha set in hold mode"): for each case, N evaluations on one
+/// thread, the median thread-CPU time per evaluation, the RK4 steps and the CPU time per step.
+/// The closed-loop vectors hold gamma_c / gamma_dot_c constant after a short pull-down (any
+/// vector flies the same number of steps per second of flight; what differs is the cost per
+/// step). Cases: the standard problem's bench vector (alpha-phi), gamma-law and gammadot-law on
+/// the standard problem, each in hold mode and in continuous mode at the same 0.2 s step.
+fn modes(n: usize) {
+    use ascent_shared::guidance::GuidanceMode;
+    let e = vec![0.002, 0.004, 0.006, 0.01, 0.05, 0.5, 1.0];
+    let mut xg = e.clone();
+    xg.extend([12.0f64, 5.0, 3.0, 3.0, 2.0, 1.0, 0.5].map(f64::to_radians));
+    let mut xgd = e.clone();
+    xgd.extend([-0.5f64, -0.3, 0.0, 0.0, 0.0, 0.0, 0.0].map(f64::to_radians));
+    let cases: Vec<(&str, &str, Vec<f64>)> = vec![
+        ("alpha-phi (bench vector)", "alpha-phi", bench_x()),
+        ("gamma-law", "gamma-law", xg),
+        ("gammadot-law", "gammadot-law", xgd),
+    ];
+    println!(
+        "{:<26} {:<11} {:>12} {:>10} {:>14}",
+        "set", "mode", "CPU ms/eval", "RK4 steps", "CPU us/step"
+    );
+    for (label, set, x) in &cases {
+        for mode in [GuidanceMode::Hold, GuidanceMode::Continuous] {
+            let mut c = AscentConfig {
+                parameter_set: Some((*set).into()),
+                ..AscentConfig::default()
+            };
+            c.propagation.guidance_mode = mode;
+            let p = AscentProblem::new(c).expect("problem");
+            let steps: usize = p
+                .fly(x)
+                .map(|f| f.legs.iter().map(|l| l.trajectory.n_rk4_steps).sum())
+                .unwrap_or(0);
+            let mut cpu = Vec::with_capacity(n);
+            for _ in 0..n {
+                let c0 = thread_cpu_ns();
+                let _ = p.evaluate(x);
+                if let (Some(a), Some(b)) = (c0, thread_cpu_ns()) {
+                    cpu.push(b.saturating_sub(a) as f64 / 1e6);
+                }
+            }
+            let m = median(&mut cpu);
+            println!(
+                "{:<26} {:<11} {:>12.3} {:>10} {:>14.3}",
+                label,
+                mode.name(),
+                m,
+                steps,
+                1e3 * m / steps.max(1) as f64
+            );
+        }
+    }
 }
 
 /// Deterministic xorshift64* in [0, 1).
@@ -178,6 +237,12 @@ fn main() {
                 .max(1),
         ),
         Some("fingerprint") => fingerprint(),
-        _ => eprintln!("usage: sim_bench bench N | fingerprint"),
+        Some("modes") => modes(
+            args.get(2)
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(50)
+                .max(1),
+        ),
+        _ => eprintln!("usage: sim_bench bench N | fingerprint | modes N"),
     }
 }

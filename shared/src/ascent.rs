@@ -15,8 +15,8 @@ use crate::dynamics::{self, SphericalState, State};
 use crate::env::constants::{G0_M_S2, M0_TAKEOFF_KG, M_DRY_KG, ROCKET_ISP_S};
 use crate::env::relative_circular_speed_m_s;
 use crate::guidance::{
-    self, ControlParam, Guidance, GuidanceCommand, GuidanceInput, NodeLayout, NodeValues,
-    ParameterSet, Steering, ThrottleLimits, ThrustDirection, ThrustMagnitude,
+    self, ControlParam, Guidance, GuidanceCommand, GuidanceInput, GuidanceMode, NodeLayout,
+    NodeValues, ParameterSet, Steering, ThrottleLimits, ThrustDirection, ThrustMagnitude,
 };
 use crate::objectives::{
     evaluate_track, ConstraintLimits, ObjectiveError, ObjectiveSet, ObjectiveSpec, RawObjectives,
@@ -180,6 +180,14 @@ pub struct PropagationSettings {
     /// Per-phase time limit, s.
     pub max_time_s: f64,
     pub j2: bool,
+    /// `hold` (default; the thesis's zero-order hold per guidance step) or `continuous` (the
+    /// guidance and the trim at every integrator stage; `guidance_dt_s` is not used).
+    #[serde(skip_serializing_if = "is_hold")]
+    pub guidance_mode: GuidanceMode,
+}
+
+fn is_hold(m: &GuidanceMode) -> bool {
+    *m == GuidanceMode::Hold
 }
 
 impl Default for PropagationSettings {
@@ -189,6 +197,7 @@ impl Default for PropagationSettings {
             integration_dt_s: 0.2,
             max_time_s: 4_000.0,
             j2: true,
+            guidance_mode: GuidanceMode::Hold,
         }
     }
 }
@@ -634,6 +643,30 @@ impl<G: Guidance> Guidance for FixedFtvc<G> {
         };
         c
     }
+    fn supports_continuous(&self) -> bool {
+        self.inner.supports_continuous()
+    }
+    fn continuous_states(&self) -> usize {
+        self.inner.continuous_states()
+    }
+    fn continuous_init(&mut self, input: &GuidanceInput<'_>, z: &mut [f64]) {
+        self.inner.continuous_init(input, z)
+    }
+    fn continuous_step_start(&mut self, input: &GuidanceInput<'_>, z: &[f64]) {
+        self.inner.continuous_step_start(input, z)
+    }
+    fn command_continuous(
+        &mut self,
+        input: &GuidanceInput<'_>,
+        z: &[f64],
+        dz: &mut [f64],
+    ) -> GuidanceCommand {
+        let mut c = self.inner.command_continuous(input, z, dz);
+        c.tvc = TvcMode::Ftvc {
+            fraction: self.fraction,
+        };
+        c
+    }
 }
 
 /// Result of one evaluation: raw components (indexed by [`RAW_NAMES`]), the composed
@@ -1057,6 +1090,7 @@ impl AscentProblem {
             record: RecordMode::Every(1),
             aero: c.aero,
             j2: p.j2,
+            guidance_mode: p.guidance_mode,
             ..PropagationConfig::default()
         });
         sim.atmosphere.density_factor = pert.density_factor;

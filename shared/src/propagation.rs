@@ -24,7 +24,9 @@ use crate::dynamics::{
 };
 use crate::env::constants::{G0_M_S2, M0_TAKEOFF_KG, M_DRY_KG, OMEGA_E_RAD_S, R_E_M};
 use crate::env::{gravity_accel_m_s2, relative_circular_speed_m_s, Us76};
-use crate::guidance::{Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand};
+use crate::guidance::{Guidance, GuidanceCommand, GuidanceInput, GuidanceMode, ThrottleCommand};
+
+mod continuous;
 use crate::vehicle::aero::{clamp_elevon_deg, HeldLiftDrag};
 use crate::vehicle::engine::PhiSegment;
 use crate::vehicle::{heat_rate_w_m2, AeroOptions, TrimInput, TvcMode, Vehicle, S_REF_M2};
@@ -214,6 +216,11 @@ pub struct PropagationConfig {
     pub aerodynamics: bool,
     /// Thrust and fuel flow (off only for tests).
     pub propulsion: bool,
+    /// When the guidance law is evaluated: `hold` (once per guidance step, held; default) or
+    /// `continuous` (at every RK4 stage, with the controller states integrated; the guidance
+    /// step is not used and a sample is recorded per integration step).
+    #[serde(default)]
+    pub guidance_mode: GuidanceMode,
 }
 
 impl Default for PropagationConfig {
@@ -227,6 +234,7 @@ impl Default for PropagationConfig {
             j2: true,
             aerodynamics: true,
             propulsion: true,
+            guidance_mode: GuidanceMode::Hold,
         }
     }
 }
@@ -602,6 +610,9 @@ impl Simulator {
                     stop.e_final_j_kg
                 ),
             );
+        }
+        if cfg.guidance_mode == GuidanceMode::Continuous {
+            return self.run_continuous(initial, guidance, stop, observer, angles, traj);
         }
         let n_sub = ((cfg.guidance_dt_s / cfg.integration_dt_s) - 1e-9)
             .ceil()

@@ -19,8 +19,9 @@
 //!   T cos(alpha_0 - eps_T), floored at 0.2 (q S + T) per rad like MODEL.md's; the trim's change
 //!   of elevon with alpha is left out of the slope (it only sets how fast the Newton step
 //!   converges, not where it converges to);
-//! - G = m(-g cos gamma + V^2/r cos gamma + 2 omega V cos(lat) sin(chi) + omega^2 r cos(lat)
-//!   (cos(lat) cos gamma + sin(lat) sin gamma cos chi)) with the point-mass g = mu / r^2.
+//! - G = m(-g cos gamma + V^2/r cos gamma + 2 omega V + omega^2 r cos gamma), MODEL.md's G on
+//!   the equator heading east (the motion stays in the equatorial plane), with the point-mass
+//!   g = mu / r^2.
 
 use super::GuidanceInput;
 use crate::env::constants::{MU_M3_S2, OMEGA_E_RAD_S};
@@ -120,16 +121,12 @@ impl NodeSteering {
         let r = u.radius_m;
         let a0 = u.alpha_rad;
         let t = u.thrust_n;
-        let (sg, cg) = s.gamma_rad.sin_cos();
-        let (sl, cl) = s.lat_rad.sin_cos();
-        let (sc, cc) = s.chi_rad.sin_cos();
+        let cg = s.gamma_rad.cos();
         let w = OMEGA_E_RAD_S;
         let g = MU_M3_S2 / (r * r);
-        let g_term = m
-            * (-g * cg
-                + v * v / r * cg
-                + 2.0 * w * v * cl * sc
-                + w * w * r * cl * (cl * cg + sl * sg * cc));
+        // MODEL.md's G on the equator heading east (the motion stays in the equatorial plane;
+        // the fast evaluation path does not compute heading and latitude).
+        let g_term = m * (-g * cg + v * v / r * cg + 2.0 * w * v + w * w * r * cg);
         let (sae, cae) = (a0 - u.eps_t_rad).sin_cos();
         let f0 = u.lift_n + t * sae;
         let qs = u.q_pa * S_REF_M2;

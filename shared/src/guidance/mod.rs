@@ -519,6 +519,80 @@ pub trait Guidance {
             tvc: TvcMode::Off,
         }
     }
+
+    // ---- continuous guidance (`GuidanceMode::Continuous`) ----
+    //
+    // The law is evaluated at every integrator stage from that stage's state; its controller
+    // states (integrators, filters) are integrated with the vehicle state: the propagator
+    // passes them as `z` and integrates the `dz` the law writes. The input's forces are those
+    // of the controls evaluated at the previous stage (the provisional controls), at this
+    // stage's state.
+
+    /// Whether the law can be flown in continuous mode. Default: false (a stateful law whose
+    /// `command` updates integrators per guidance step must implement the methods below).
+    fn supports_continuous(&self) -> bool {
+        false
+    }
+
+    /// Number of controller states (at most [`MAX_CONTROLLER_STATES`]).
+    fn continuous_states(&self) -> usize {
+        0
+    }
+
+    /// Initial controller states, from the input at the initial state.
+    fn continuous_init(&mut self, _input: &GuidanceInput<'_>, _z: &mut [f64]) {}
+
+    /// Discrete latches (switches that happen once), updated once per integration step at its
+    /// start state, never inside a step.
+    fn continuous_step_start(&mut self, _input: &GuidanceInput<'_>, _z: &[f64]) {}
+
+    /// The command at this stage for controller states `z`; writes dz/dt into `dz` (zeroed by
+    /// the caller). The result must depend only on `input`, `z` and the latches (caches that
+    /// never change a result are allowed). Default: the stateless `command`.
+    fn command_continuous(
+        &mut self,
+        input: &GuidanceInput<'_>,
+        _z: &[f64],
+        _dz: &mut [f64],
+    ) -> GuidanceCommand {
+        self.command(input)
+    }
+}
+
+/// Largest number of controller states of a guidance law in continuous mode.
+pub const MAX_CONTROLLER_STATES: usize = 8;
+
+/// When the guidance law is evaluated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuidanceMode {
+    /// Once per guidance step, the command and its trim held over the step (zero-order hold;
+    /// the thesis's method, Appendix B).
+    #[default]
+    Hold,
+    /// At every integrator stage from that stage's state, trimmed there; controller integrator
+    /// states are integrated as states. The guidance step is not used.
+    Continuous,
+}
+
+impl GuidanceMode {
+    /// Parses `hold` or `continuous`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "hold" => Ok(Self::Hold),
+            "continuous" => Ok(Self::Continuous),
+            other => Err(format!(
+                "unknown guidance mode `{other}` (expected hold or continuous)"
+            )),
+        }
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Hold => "hold",
+            Self::Continuous => "continuous",
+        }
+    }
 }
 
 /// The optimiser's guidance: parameters interpolated over E_hat between decoded nodes.
@@ -608,6 +682,55 @@ impl Guidance for NodeGuidance {
         self.set.magnitude == ThrustMagnitude::ThrottleLaw || self.set.steering != Steering::Alpha
     }
 
+    fn supports_continuous(&self) -> bool {
+        true
+    }
+
+    /// `[int_q, int_qdot, int_na]` of the throttle law and the steering's gamma-error integral.
+    fn continuous_states(&self) -> usize {
+        4
+    }
+
+    fn command_continuous(
+        &mut self,
+        input: &GuidanceInput<'_>,
+        z: &[f64],
+        dz: &mut [f64],
+    ) -> GuidanceCommand {
+        let x = input.e_hat;
+        let mut hints = self.hints;
+        let [ha, hm, hd] = &mut hints;
+        let throttle = match self.set.magnitude {
+            ThrustMagnitude::Phi => ThrottleCommand::Phi(self.magnitude.eval_from(x, hm)),
+            ThrustMagnitude::ThrottleFactor => {
+                ThrottleCommand::ThrottleFactor(self.magnitude.eval_from(x, hm))
+            }
+            ThrustMagnitude::ThrottleLaw => {
+                ThrottleCommand::Phi(self.law.command_continuous(input, &z[..3], &mut dz[..3]))
+            }
+        };
+        let tvc = match self.set.direction {
+            ThrustDirection::NoTvc => TvcMode::Off,
+            _ => self.tvc(self.direction.eval_from(x, hd)),
+        };
+        let steer = self.alpha.eval_from(x, ha);
+        self.hints = hints;
+        let alpha_rad = match self.set.steering {
+            Steering::Alpha => steer,
+            Steering::Gamma => {
+                let (rate, de) = self.steer.gamma_rate_command(input, steer, z[3]);
+                dz[3] = de;
+                self.steer.alpha_for_rate(input, rate)
+            }
+            Steering::GammaDot => self.steer.alpha_for_rate(input, steer),
+        };
+        GuidanceCommand {
+            alpha_rad,
+            throttle,
+            tvc,
+        }
+    }
+
     /// The throttle law reads the held thrust, drag and n_a only (Eq 4.36-4.40).
     fn needs_thrust_max_and_gravity(&self) -> bool {
         false
@@ -650,6 +773,9 @@ impl ConstantGuidance {
 impl Guidance for ConstantGuidance {
     fn command(&mut self, _input: &GuidanceInput<'_>) -> GuidanceCommand {
         self.0
+    }
+    fn supports_continuous(&self) -> bool {
+        true
     }
     fn needs_forces(&self) -> bool {
         false

@@ -114,6 +114,33 @@ impl GammaAlphaSteering {
     }
 }
 
+impl GammaAlphaSteering {
+    /// Continuous mode: alpha for `gamma_c` with the error integral `integral` (a controller
+    /// state), linearised at the provisional alpha of the input (the previous stage's); returns
+    /// alpha and d(integral)/dt (0 while alpha is saturated in the direction of e). Pure.
+    pub fn alpha_command_continuous(
+        &self,
+        u: &GuidanceInput<'_>,
+        gamma_c: f64,
+        thrust_n: f64,
+        integral: f64,
+    ) -> (f64, f64) {
+        let mut st = *self;
+        st.alpha_prev_rad = u.alpha_rad;
+        let e = gamma_c - u.sph.gamma_rad;
+        let a0 = st.alpha_prev_rad;
+        let sat_up = a0 >= st.alpha_max_rad - 1e-12 && e > 0.0;
+        let sat_dn = a0 <= st.alpha_min_rad + 1e-12 && e < 0.0;
+        let de = if sat_up || sat_dn { 0.0 } else { e };
+        // `alpha_command` integrates e over dt before using the integral: with dt = 0 it uses
+        // the integral as given.
+        st.integral_rad_s = integral;
+        let mut u0 = *u;
+        u0.dt_s = 0.0;
+        (st.alpha_command(&u0, gamma_c, thrust_n), de)
+    }
+}
+
 /// Thrust at this state for an equivalence ratio.
 fn thrust_for_phi(u: &GuidanceInput<'_>, phi: f64) -> f64 {
     u.vehicle
@@ -213,6 +240,44 @@ impl Guidance for AccelerationReference {
             tvc: self.steering.tvc,
         }
     }
+
+    fn supports_continuous(&self) -> bool {
+        true
+    }
+
+    /// `[int_q, int_qdot, int_na, int_gamma, gamma_c]`: the throttle law's integrals, the
+    /// steering's, and the low-passed commanded flight-path angle (d gamma_c / dt = (target -
+    /// gamma_c) / tau, the continuous form of the per-step filter).
+    fn continuous_states(&self) -> usize {
+        5
+    }
+
+    fn continuous_init(&mut self, u: &GuidanceInput<'_>, z: &mut [f64]) {
+        self.t0_s = Some(u.t_s);
+        z[4] = self.gamma_target(u, 0.0);
+    }
+
+    fn command_continuous(
+        &mut self,
+        u: &GuidanceInput<'_>,
+        z: &[f64],
+        dz: &mut [f64],
+    ) -> GuidanceCommand {
+        let t0 = self.t0_s.unwrap_or(u.t_s);
+        let phi = self.law.command_continuous(u, &z[..3], &mut dz[..3]);
+        let thrust = thrust_for_phi(u, phi);
+        let target = self.gamma_target(u, u.t_s - t0);
+        dz[4] = (target - z[4]) / GAMMA_C_TAU_S;
+        let (alpha, de) = self
+            .steering
+            .alpha_command_continuous(u, z[4], thrust, z[3]);
+        dz[3] = de;
+        GuidanceCommand {
+            alpha_rad: alpha,
+            throttle: ThrottleCommand::Phi(phi),
+            tvc: self.steering.tvc,
+        }
+    }
 }
 
 /// Take-off reference (MODEL.md): gamma-alpha steering to gamma_c = 25 deg, alpha in [0, 12]
@@ -249,6 +314,34 @@ impl Guidance for TakeOffReference {
         let phi = self.law.command(u);
         let thrust = thrust_for_phi(u, phi);
         let alpha = self.steering.alpha_command(u, self.gamma_c_rad, thrust);
+        GuidanceCommand {
+            alpha_rad: alpha,
+            throttle: ThrottleCommand::Phi(phi),
+            tvc: self.steering.tvc,
+        }
+    }
+
+    fn supports_continuous(&self) -> bool {
+        true
+    }
+
+    /// `[int_q, int_qdot, int_na, int_gamma]`.
+    fn continuous_states(&self) -> usize {
+        4
+    }
+
+    fn command_continuous(
+        &mut self,
+        u: &GuidanceInput<'_>,
+        z: &[f64],
+        dz: &mut [f64],
+    ) -> GuidanceCommand {
+        let phi = self.law.command_continuous(u, &z[..3], &mut dz[..3]);
+        let thrust = thrust_for_phi(u, phi);
+        let (alpha, de) = self
+            .steering
+            .alpha_command_continuous(u, self.gamma_c_rad, thrust, z[3]);
+        dz[3] = de;
         GuidanceCommand {
             alpha_rad: alpha,
             throttle: ThrottleCommand::Phi(phi),
@@ -312,6 +405,34 @@ impl Guidance for PullUpReference {
 
     fn needs_forces(&self) -> bool {
         false
+    }
+
+    fn supports_continuous(&self) -> bool {
+        true
+    }
+
+    /// The coast latch switches at the start of an integration step.
+    fn continuous_step_start(&mut self, u: &GuidanceInput<'_>, _z: &[f64]) {
+        if u.q_pa < self.coast_below_q_pa {
+            self.coasting = true;
+        }
+    }
+
+    fn command_continuous(
+        &mut self,
+        _u: &GuidanceInput<'_>,
+        _z: &[f64],
+        _dz: &mut [f64],
+    ) -> GuidanceCommand {
+        if self.coasting {
+            GuidanceCommand {
+                alpha_rad: 0.0,
+                throttle: ThrottleCommand::Phi(0.0),
+                tvc: TvcMode::Ftvc { fraction: 0.0 },
+            }
+        } else {
+            self.initial_command()
+        }
     }
 
     fn initial_command(&self) -> GuidanceCommand {

@@ -93,6 +93,13 @@ impl ThrottleLaw {
     /// Commanded thrusts `(T_c,q, T_c,Qdot, T_c,n)` of Eq 4.36, 4.38, 4.40 with the current
     /// integrals; a non-finite value (e.g. in vacuum) is reported as +infinity (not binding).
     pub fn commanded_thrusts(&self, u: &GuidanceInput<'_>) -> [f64; 3] {
+        self.commanded_thrusts_with(u, [self.int_q_pa_s, self.int_qdot_j_m2, self.int_na_g_s])
+    }
+
+    /// [`commanded_thrusts`](Self::commanded_thrusts) with the integrals `ints` =
+    /// `[int_q, int_qdot, int_na]`.
+    fn commanded_thrusts_with(&self, u: &GuidanceInput<'_>, ints: [f64; 3]) -> [f64; 3] {
+        let [int_q_pa_s, int_qdot_j_m2, int_na_g_s] = ints;
         let lim = &self.limits;
         let m = u.mass_kg;
         let v = u.sph.vel_m_s;
@@ -104,7 +111,7 @@ impl ThrottleLaw {
         let e_q = u.q_pa - lim.q_max_pa;
         let kqp = -2.0 * m / (rho * v) * ZETA_Q * OMEGA_Q_RAD_S;
         let kqi = -m / (rho * v) * OMEGA_Q_RAD_S * OMEGA_Q_RAD_S;
-        let t_q = fin(u.drag_n + m * v / (2.0 * hs) * hdot + kqp * e_q + kqi * self.int_q_pa_s);
+        let t_q = fin(u.drag_n + m * v / (2.0 * hs) * hdot + kqp * e_q + kqi * int_q_pa_s);
         // Eq 4.38
         let e_qd = u.qdot_w_m2 - lim.qdot_max_w_m2;
         let kqdp = -2.0 * m * v / (C_QDOT_2 * u.qdot_w_m2) * ZETA_QDOT * OMEGA_QDOT_RAD_S;
@@ -112,11 +119,60 @@ impl ThrottleLaw {
         let t_qd = fin(u.drag_n
             + m * v / (2.0 * C_QDOT_2) * hdot / hs
             + kqdp * e_qd
-            + kqdi * self.int_qdot_j_m2);
+            + kqdi * int_qdot_j_m2);
         // Eq 4.40, error in g0 units
         let e_n = u.n_a_g - lim.n_a_max_g;
-        let t_n = fin(u.thrust_n + K_NP_N_PER_G * e_n + K_NI_N_PER_G_S * self.int_na_g_s);
+        let t_n = fin(u.thrust_n + K_NP_N_PER_G * e_n + K_NI_N_PER_G_S * int_na_g_s);
         [t_q, t_qd, t_n]
+    }
+
+    /// Continuous mode: phi at this stage for the integrals `z` = `[int_q, int_qdot, int_na]`,
+    /// writing their rates into `dz` (only the active constraint's, with the same conditional
+    /// integration). The q and Qdot laws (Eq 4.36, 4.38) are algebraic in the state as printed.
+    /// The n_a law (Eq 4.40) commands T + K_np e + K_ni int(e) from the held thrust T, which is
+    /// an integrator of T at the guidance rate; its limit for a vanishing step is algebraic: the
+    /// thrust whose n_a (linear in T: dn_a/dT = cos eps_T / (m g0)) makes K_np e + K_ni int(e) =
+    /// 0, i.e. n_a = n_a,max - (K_ni / K_np) int(e). Pure: `self` is not changed.
+    pub fn command_continuous(&self, u: &GuidanceInput<'_>, z: &[f64], dz: &mut [f64]) -> f64 {
+        let lim = self.limits;
+        let mut tc = self.commanded_thrusts_with(u, [z[0], z[1], z[2]]);
+        let cos_e = u.eps_t_rad.cos().max(1e-3);
+        let n_target = lim.n_a_max_g - K_NI_N_PER_G_S / K_NP_N_PER_G * z[2];
+        let t_n = u.thrust_n + u.mass_kg * G0_M_S2 * (n_target - u.n_a_g) / cos_e;
+        tc[2] = if t_n.is_finite() { t_n } else { f64::INFINITY };
+        let (k, &t_cmd) = tc
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap_or((0, &f64::INFINITY));
+        let phi_raw = if t_cmd.is_finite() {
+            u.vehicle
+                .engine
+                .phi_for_thrust(u.mach, u.sph.vel_m_s, u.q_pa, t_cmd.max(0.0))
+        } else {
+            lim.phi_max
+        };
+        let phi = if phi_raw.is_finite() {
+            phi_raw.clamp(lim.phi_min, lim.phi_max)
+        } else {
+            lim.phi_max
+        };
+        let sat_high = phi_raw.is_nan() || phi_raw >= lim.phi_max;
+        let sat_low = phi_raw <= lim.phi_min;
+        let aw = self.anti_windup;
+        let integrate =
+            |e: f64| -> bool { !aw || !((sat_high && e < 0.0) || (sat_low && e > 0.0)) };
+        if t_cmd.is_finite() {
+            let e = match k {
+                0 => u.q_pa - lim.q_max_pa,
+                1 => u.qdot_w_m2 - lim.qdot_max_w_m2,
+                _ => u.n_a_g - lim.n_a_max_g,
+            };
+            if integrate(e) {
+                dz[k] = e;
+            }
+        }
+        phi
     }
 
     /// Equivalence ratio for this guidance step (updates the active integrator).
