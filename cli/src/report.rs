@@ -34,14 +34,15 @@ pub struct ReportMeta {
 
 /// Energy-state tolerance of the rule: f[1] at most 1e-3 (Table 7.1 note: 1 m/s off 7,000 m/s
 /// gives f[1] ~ 3e-4).
-pub const F1_TOL: f64 = 1e-3;
+pub const F1_TOL: f64 = ascent_shared::verification::REACHED_F1;
 /// A "good run" (section 7.3, "energy-state objectives close to zero and constraint
 /// objectives below 0.05"; the issue's CN3.6 check): f[1] < 1e-3 and f[2] < 0.05.
 pub const GOOD_F2: f64 = 0.05;
 
 /// The rule as stated in the report.
 pub const OUR_RULE: &str = "From the final population (all islands) of a run: (1) if some \
-individuals are feasible (target reached, no path-constraint violation: f[2] = 0), the feasible \
+individuals are feasible (fitness version 2: target reached within its tolerance, every path \
+constraint held and trimmed throughout; version 1: target stop and no q/Qdot/n_a violation), the feasible \
 one with the lowest fuel-mass objective f[4]; (2) else, among the individuals whose \
 energy-state objective f[1] is at most 0.001 (target state reached), the one with the lowest \
 constraint objective f[2], ties by the lowest f[4]; (3) else the one with the lowest \
@@ -58,41 +59,17 @@ fn fin(v: f64) -> f64 {
     }
 }
 
-/// Index of the competitive individual of a run ([`OUR_RULE`]).
+/// Index of the competitive individual of a run ([`OUR_RULE`], the rule of
+/// `ascent_shared::verification::competitive_index`, which the coordinator also applies to
+/// choose the individuals it verifies).
 pub fn competitive_index(run: &StoredRun) -> Option<usize> {
     let inds = &run.individuals;
-    if inds.is_empty() {
-        return None;
-    }
-    let f = |i: usize, k: &str| fin(run.raw(&inds[i], k));
-    let all: Vec<usize> = (0..inds.len()).collect();
-    let min_by = |set: &[usize], key: &dyn Fn(usize) -> (f64, f64)| -> Option<usize> {
-        set.iter().copied().min_by(|&a, &b| {
-            let (ka, kb) = (key(a), key(b));
-            ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
-        })
-    };
-    let feasible: Vec<usize> = all.iter().copied().filter(|&i| inds[i].feasible).collect();
-    if !feasible.is_empty() {
-        return min_by(&feasible, &|i| (f(i, "f4"), f(i, "f2")));
-    }
-    let pull_up = run_phase(run) == Some(Phase::PullUp);
-    let reached: Vec<usize> = all
-        .iter()
-        .copied()
-        .filter(|&i| {
-            if pull_up {
-                let h = f(i, "h_f_m");
-                (h - 408_000.0).abs() <= 408.0
-            } else {
-                f(i, "f1") <= F1_TOL
-            }
-        })
-        .collect();
-    if !reached.is_empty() {
-        return min_by(&reached, &|i| (f(i, "f2"), f(i, "f4")));
-    }
-    min_by(&all, &|i| (f(i, "f1") + f(i, "f2"), f(i, "f4")))
+    ascent_shared::verification::competitive_index(
+        inds.len(),
+        |i| inds[i].feasible,
+        |i, k| run.raw(&inds[i], k),
+        run_phase(run) == Some(Phase::PullUp),
+    )
 }
 
 /// True when an individual is "good" (f[1] < 1e-3 and f[2] < 0.05).
@@ -496,6 +473,7 @@ pub fn render_report(
     s.push_str(&crate::report_shrink::section_shrinks(&ctx_view(&ctx)));
     s.push_str(&section_phase_tables(&mut ctx));
     s.push_str(&crate::mission::section_mission(&ctx_view(&ctx)));
+    s.push_str(&section_verification(&ctx));
     s.push_str(&section_times(&ctx));
     s.push_str(&section_missing(&ctx, meta));
     if !ctx.warnings.is_empty() {
@@ -530,6 +508,78 @@ fn ctx_view<'v, 'a>(ctx: &'v Ctx<'a>) -> Views<'v, 'a> {
         cat: ctx.cat,
         views: &ctx.views,
     }
+}
+
+/// The coordinator's verification of each run's best and competitive individuals (re-flown
+/// at half and a quarter of the steps and under small perturbations; robust = every change
+/// <= 1 % and feasibility unchanged).
+fn section_verification(ctx: &Ctx) -> String {
+    let mut s = String::from(
+        "## Verification: the results re-flown
+
+",
+    );
+    s.push_str(
+        "Each ascent job's best individual (final objectives: feasible first, then the least \
+         violating) and competitive individual are re-flown by the workers at half and a \
+         quarter of the guidance and integration steps, with the density +1 %, the thrust \
+         point +-1 m and the start mass +0.5 %. **robust**: every change of fuel, q_max, \
+         Qdot_max, final h, V and gamma, f[1] and f[2] at most 1 % and feasibility unchanged \
+         (docs/jobs.md, \"Verification\").\n\n",
+    );
+    let mut rows = Vec::new();
+    let mut unverified = 0usize;
+    let (mut robust, mut total) = (0usize, 0usize);
+    for runs in ctx.views.values() {
+        for r in runs {
+            if r.run.verification.is_empty() {
+                unverified += 1;
+                continue;
+            }
+            for v in &r.run.verification {
+                total += 1;
+                robust += usize::from(v.robust);
+                let step = v
+                    .reflights
+                    .iter()
+                    .filter(|x| x.name.ends_with("-step"))
+                    .flat_map(|x| x.changes.iter().copied())
+                    .fold(
+                        0.0f64,
+                        |a, b| if b.is_nan() { f64::INFINITY } else { a.max(b) },
+                    );
+                rows.push(format!(
+                    "| {} | {} | {} | {} | {} | {} |",
+                    r.label(),
+                    v.role,
+                    v.nominal_feasible,
+                    num(100.0 * step, 2),
+                    num(100.0 * v.max_change, 2),
+                    v.verdict
+                ));
+            }
+        }
+    }
+    if rows.is_empty() {
+        let _ = writeln!(
+            s,
+            "No stored run carries a verification ({unverified} runs were stored before job \
+             results carried one).\n"
+        );
+        return s;
+    }
+    let _ = writeln!(
+        s,
+        "{robust} of {total} verified individuals are robust ({unverified} runs stored \
+         without a verification).\n"
+    );
+    s.push_str("| run | individual | feasible | largest step change [%] | largest change [%] | verdict |\n|---|---|---|---|---|---|\n");
+    for r in rows {
+        s.push_str(&r);
+        s.push('\n');
+    }
+    s.push('\n');
+    s
 }
 
 fn section_header(ctx: &Ctx, meta: &ReportMeta, stored: &[StoredRun]) -> String {
@@ -1606,6 +1656,7 @@ mod tests {
         StoredRun {
             format: crate::reproduce::STORE_FORMAT,
             fitness_version: ascent_shared::objectives::FITNESS_VERSION,
+            verification: vec![],
             case: case.into(),
             seed,
             spec_hash: job.hash.clone(),

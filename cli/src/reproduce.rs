@@ -551,6 +551,35 @@ pub struct StoredRun {
     /// before results carried them).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub shrinks: Vec<StoredShrink>,
+    /// The coordinator's verification of the best and competitive individuals (none for runs
+    /// stored before results carried it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub verification: Vec<StoredVerification>,
+}
+
+/// A verified individual of a stored run (the job result's `verification`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StoredVerification {
+    pub role: String,
+    pub x: Vec<f64>,
+    #[serde(with = "nanvec")]
+    pub f: Vec<f64>,
+    pub nominal_feasible: bool,
+    /// Quantities compared (names), in the order of the re-flights' changes.
+    pub quantities: Vec<String>,
+    pub reflights: Vec<StoredReflight>,
+    pub max_change: f64,
+    pub robust: bool,
+    pub verdict: String,
+}
+
+/// One re-flight of a stored verification.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StoredReflight {
+    pub name: String,
+    #[serde(with = "nanvec")]
+    pub changes: Vec<f64>,
+    pub feasible: bool,
 }
 
 impl StoredRun {
@@ -650,6 +679,39 @@ impl StoredRun {
             coordinator: String::new(),
             shared_from: None,
             shrinks,
+            verification: r
+                .verification
+                .iter()
+                .map(|v| StoredVerification {
+                    role: v.role.clone(),
+                    x: v.individual
+                        .as_ref()
+                        .map(|i| i.x.clone())
+                        .unwrap_or_default(),
+                    f: v.individual
+                        .as_ref()
+                        .map(|i| i.f.clone())
+                        .unwrap_or_default(),
+                    nominal_feasible: v.nominal_feasible,
+                    quantities: r.verification_quantities.clone(),
+                    reflights: v
+                        .reflights
+                        .iter()
+                        .map(|re| StoredReflight {
+                            name: re.name.clone(),
+                            changes: re.changes.clone(),
+                            feasible: re.feasible,
+                        })
+                        .collect(),
+                    max_change: if v.max_change.is_finite() {
+                        v.max_change
+                    } else {
+                        f64::MAX
+                    },
+                    robust: v.robust,
+                    verdict: v.verdict.clone(),
+                })
+                .collect(),
         }
     }
 

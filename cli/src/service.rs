@@ -305,6 +305,43 @@ fn print_result_summary(r: &pb::JobResult) {
     if !r.message.is_empty() {
         eprintln!("{}", r.message);
     }
+    print_verification_summary(r);
+}
+
+/// The job's verification: one line per re-flight of each verified individual.
+pub(crate) fn print_verification_summary(r: &pb::JobResult) {
+    if r.verification.is_empty() {
+        return;
+    }
+    eprintln!(
+        "verification (fitness version {}; relative changes of {}):",
+        r.fitness_version,
+        r.verification_quantities.join(", ")
+    );
+    for v in &r.verification {
+        let f = v
+            .individual
+            .as_ref()
+            .map(|i| fmt_vec(&i.f))
+            .unwrap_or_default();
+        eprintln!(
+            "  {} individual (f = {f}, nominal feasible {}): {}",
+            v.role, v.nominal_feasible, v.verdict
+        );
+        for re in &v.reflights {
+            let ch: Vec<String> = re
+                .changes
+                .iter()
+                .map(|c| format!("{:.3} %", 100.0 * c))
+                .collect();
+            eprintln!(
+                "    {:<16} {} (feasible {})",
+                re.name,
+                ch.join(", "),
+                re.feasible
+            );
+        }
+    }
 }
 
 /// Where the result goes besides the terminal.

@@ -11,6 +11,7 @@ use crate::error::Error;
 use crate::rundir::RunDir;
 use crate::spec::{JobSpec, OnPoison, ValidJob};
 use ascent_proto::pb;
+use ascent_shared::ascent::AscentConfig;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -527,6 +528,9 @@ struct Loop {
     quarantined: Vec<pb::QuarantinedVector>,
     /// Bounds shrinks made so far, in stage order.
     shrinks: Vec<pb::ShrinkRecord>,
+    /// The verification of the result (ascent jobs that succeeded).
+    verification: Vec<pb::Verification>,
+    verification_evaluations: u64,
     /// Coordinator restarts this job went through, and the generation it last resumed from.
     restarts: u32,
     resumed_from: u64,
@@ -1203,8 +1207,186 @@ impl Loop {
             restarts: self.restarts,
             resumed_from_generation: self.resumed_from as u32,
             shrinks: self.shrinks.clone(),
+            verification: self.verification.clone(),
+            verification_quantities: if self.verification.is_empty() {
+                vec![]
+            } else {
+                ascent_shared::verification::QUANTITIES
+                    .iter()
+                    .map(|(n, _, _)| n.to_string())
+                    .collect()
+            },
+            fitness_version: ascent_shared::objectives::FITNESS_VERSION,
         }
     }
+
+    /// Verification of an ascent job's result (issue #23 E): the best individual (the final
+    /// stage's objectives under the shrink-centre order: feasible first, then the least
+    /// violating, then lexicographic) and the competitive one (the reproduction report's rule,
+    /// `ascent_shared::verification::competitive_index`) are re-flown with every re-flight
+    /// configuration of `ascent_shared::verification::variants`, each sent to the workers as an
+    /// ordinary batch. Deterministic: the same individuals and configurations give the same
+    /// bits on any worker. Benchmarks: nothing.
+    #[allow(clippy::type_complexity)]
+    fn verification_candidates(
+        &self,
+        islands: &[IslandRun],
+    ) -> Result<Option<(AscentConfig, Vec<Chosen>)>, Stop> {
+        use ascent_shared::verification as ver;
+        let Some(ascent) = self.valid.spec.problem.ascent.clone() else {
+            return Ok(None);
+        };
+        let cfg =
+            crate::ascent_problem::config(&ascent).map_err(|e| Stop::Failed(e.to_string()))?;
+        let pull_up = cfg.phase.trim().eq_ignore_ascii_case("pull-up");
+        // Candidates: the union of the final populations.
+        let mut cands: Vec<Chosen> = Vec::new();
+        for (i, isl) in islands.iter().enumerate() {
+            for ind in isl.algo.population() {
+                if let Some((raw, feasible)) = isl.lookup(&ind.x) {
+                    cands.push(Chosen {
+                        role: String::new(),
+                        island: i,
+                        ind: ind.clone(),
+                        raw: raw.clone(),
+                        feasible: *feasible,
+                    });
+                }
+            }
+        }
+        if cands.is_empty() {
+            return Ok(None);
+        }
+        let names = &self.valid.info.raw_names;
+        let idx = |n: &str| names.iter().position(|m| m == n);
+        let exprs = &self.valid.stages[self.stage].exprs;
+        let best_x = arch::shrink_centre(islands, exprs).map(|(_, x, _, _)| x);
+        let comp = ver::competitive_index(
+            cands.len(),
+            |i| cands[i].feasible,
+            |i, k| {
+                idx(k)
+                    .and_then(|j| cands[i].raw.get(j).copied())
+                    .unwrap_or(f64::NAN)
+            },
+            pull_up,
+        );
+        let mut chosen: Vec<Chosen> = Vec::new();
+        let best = best_x.and_then(|bx| cands.iter().position(|c| c.ind.x == bx));
+        if let Some(b) = best {
+            let mut c = cands[b].clone();
+            c.role = if comp == Some(b) {
+                "best, competitive".into()
+            } else {
+                "best".into()
+            };
+            chosen.push(c);
+        }
+        if let Some(k) = comp.filter(|&k| Some(k) != best) {
+            let mut c = cands[k].clone();
+            c.role = "competitive".into();
+            chosen.push(c);
+        }
+        Ok(Some((cfg, chosen)))
+    }
+
+    async fn verify(
+        &mut self,
+        cfg: AscentConfig,
+        chosen: Vec<Chosen>,
+    ) -> Result<Vec<pb::Verification>, Stop> {
+        use ascent_shared::verification as ver;
+        let names = self.valid.info.raw_names.clone();
+        let idx = |n: &str| names.iter().position(|m| m == n);
+        let xs: Vec<Vec<f64>> = chosen.iter().map(|c| c.ind.x.clone()).collect();
+        let flown = |raw: &[f64], feasible: bool| ver::Flown {
+            values: ver::QUANTITIES
+                .iter()
+                .map(|(n, _, _)| idx(n).and_then(|j| raw.get(j).copied()).unwrap_or(f64::NAN))
+                .collect(),
+            feasible,
+        };
+        let mut reflights: Vec<Vec<(String, ver::Flown)>> = vec![Vec::new(); xs.len()];
+        let mut waiting = |_w: bool| {};
+        for (name, vcfg) in ver::variants(&cfg) {
+            let map = match serde_json::to_value(&vcfg) {
+                Ok(serde_json::Value::Object(m)) => m.into_iter().collect(),
+                _ => {
+                    return Err(Stop::Failed(
+                        "verification: cannot serialise a re-flight".into(),
+                    ))
+                }
+            };
+            let problem = crate::spec::ProblemSpec {
+                benchmark: None,
+                ascent: Some(map),
+                bounds: self.valid.spec.problem.bounds.clone(),
+            }
+            .to_pb();
+            let t0 = Instant::now();
+            let out = self
+                .pool
+                .evaluate(&problem, &xs, &self.dopts, &mut self.cancel, &mut waiting)
+                .await
+                .map_err(|e| match e {
+                    DispatchError::Cancelled => Stop::Cancelled,
+                    other => Stop::Failed(format!("verification {name}: {other}")),
+                })?;
+            self.dispatch_time_s += t0.elapsed().as_secs_f64();
+            self.verification_evaluations += xs.len() as u64;
+            for (k, o) in out.into_iter().enumerate() {
+                let f = match o {
+                    EvalOutcome::Ok { raw, feasible } => flown(&raw, feasible),
+                    _ => ver::Flown {
+                        values: vec![f64::NAN; ver::QUANTITIES.len()],
+                        feasible: false,
+                    },
+                };
+                reflights[k].push((name.clone(), f));
+            }
+        }
+        let mut out = Vec::new();
+        for (c, re) in chosen.into_iter().zip(reflights) {
+            let v = ver::compare(flown(&c.raw, c.feasible), re);
+            out.push(pb::Verification {
+                role: c.role,
+                individual: Some(pb::Individual {
+                    x: c.ind.x,
+                    f: c.ind.f,
+                    raw: c.raw,
+                    feasible: c.feasible,
+                    island: c.island as u32,
+                }),
+                nominal: v.nominal.values.clone(),
+                nominal_feasible: v.nominal.feasible,
+                reflights: v
+                    .reflights
+                    .iter()
+                    .map(|r| pb::Reflight {
+                        name: r.name.clone(),
+                        values: r.flown.values.clone(),
+                        feasible: r.flown.feasible,
+                        changes: r.changes.clone(),
+                        max_change: r.max_change,
+                    })
+                    .collect(),
+                max_change: v.max_change,
+                robust: v.robust,
+                verdict: v.verdict,
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// An individual chosen for verification.
+#[derive(Clone)]
+struct Chosen {
+    role: String,
+    island: usize,
+    ind: Individual,
+    raw: Vec<f64>,
+    feasible: bool,
 }
 
 async fn run_job(
@@ -1253,6 +1435,8 @@ async fn run_job(
         hypervolume_history: Vec::new(),
         quarantined: Vec::new(),
         shrinks: Vec::new(),
+        verification: Vec::new(),
+        verification_evaluations: 0,
         restarts: 0,
         resumed_from: 0,
         spec_hash,
@@ -1303,7 +1487,27 @@ async fn run_job(
             }
         }
     }
-    let stop = lp.run(&mut islands, resumed).await;
+    let mut stop = lp.run(&mut islands, resumed).await;
+    if matches!(stop, Stop::Done(_)) {
+        lp.event(
+            pb::JobState::Running,
+            islands
+                .iter()
+                .map(|i| i.algo.generation())
+                .min()
+                .unwrap_or(0),
+            None,
+            "verifying the result: re-flying the best and the competitive individual".into(),
+        );
+        match lp.verification_candidates(&islands) {
+            Ok(Some((cfg, chosen))) => match lp.verify(cfg, chosen).await {
+                Ok(v) => lp.verification = v,
+                Err(s) => stop = s,
+            },
+            Ok(None) => {}
+            Err(s) => stop = s,
+        }
+    }
     let (state, message) = match stop {
         Stop::Done(m) => (pb::JobState::Succeeded, format!("finished: {m}")),
         Stop::Cancelled => (pb::JobState::Cancelled, "cancelled".to_string()),
@@ -1322,6 +1526,18 @@ async fn run_job(
     );
     lp.collect_checkpoint(true).await;
     let mut message = message;
+    if !lp.verification.is_empty() {
+        let verdicts: Vec<String> = lp
+            .verification
+            .iter()
+            .map(|v| format!("{}: {}", v.role, v.verdict))
+            .collect();
+        message = format!(
+            "{message}; verification ({} re-flight evaluations): {}",
+            lp.verification_evaluations,
+            verdicts.join("; ")
+        );
+    }
     if lp.ck_count > 0 {
         message = format!(
             "{message}; {} checkpoints ({} skipped while a write was in flight), mean {:.1} kB, max {:.1} kB, mean {:.2} ms to serialise and write",
@@ -1408,6 +1624,8 @@ mod tests {
             hypervolume_history: vec![],
             quarantined: vec![],
             shrinks: vec![],
+            verification: vec![],
+            verification_evaluations: 0,
             restarts: 0,
             resumed_from: 0,
             warnings: vec![],

@@ -124,6 +124,34 @@ pub fn result_json(r: &pb::JobResult) -> serde_json::Value {
             "raw": h.raw, "feasible": h.feasible, "lower": h.lower, "upper": h.upper,
         })).collect::<Vec<_>>(),
         "front": r.front.iter().map(individual_json).collect::<Vec<_>>(),
+        "fitness_version": r.fitness_version,
+        "verification_quantities": r.verification_quantities,
+        "verification": r.verification.iter().map(verification_json).collect::<Vec<_>>(),
+    })
+}
+
+/// JSON form of one verified individual (non-finite numbers as null).
+pub fn verification_json(v: &pb::Verification) -> serde_json::Value {
+    let num = |x: f64| {
+        if x.is_finite() {
+            json!(x)
+        } else {
+            serde_json::Value::Null
+        }
+    };
+    let nums = |xs: &[f64]| xs.iter().map(|&x| num(x)).collect::<Vec<_>>();
+    json!({
+        "role": v.role,
+        "individual": v.individual.as_ref().map(individual_json),
+        "nominal": nums(&v.nominal),
+        "nominal_feasible": v.nominal_feasible,
+        "reflights": v.reflights.iter().map(|r| json!({
+            "name": r.name, "values": nums(&r.values), "feasible": r.feasible,
+            "changes": nums(&r.changes), "max_change": num(r.max_change),
+        })).collect::<Vec<_>>(),
+        "max_change": num(v.max_change),
+        "robust": v.robust,
+        "verdict": v.verdict,
     })
 }
 

@@ -115,6 +115,61 @@ pub struct Verification {
     pub verdict: String,
 }
 
+/// f[1] at or below which a flight has reached its target energy (the "good run" rule's f[1]
+/// part: f[1] < 0.001).
+pub const REACHED_F1: f64 = 1e-3;
+
+/// The competitive individual of a population (the reproduction report's rule, which the
+/// thesis never states): among the feasible individuals the least fuel (f4), ties by f2;
+/// without one, among those that reached the target (the pull-up: |h_f - 408 km| <= 408 m;
+/// the others: f1 <= 0.001) the smallest f2, ties by f4; without those, the smallest f1 + f2,
+/// ties by f4. `value(i, name)` reads raw component `name` of individual `i` (non-finite
+/// values count as +infinity); full ties go to the first.
+pub fn competitive_index(
+    n: usize,
+    feasible: impl Fn(usize) -> bool,
+    value: impl Fn(usize, &str) -> f64,
+    pull_up: bool,
+) -> Option<usize> {
+    if n == 0 {
+        return None;
+    }
+    let f = |i: usize, k: &str| {
+        let v = value(i, k);
+        if v.is_finite() {
+            v
+        } else {
+            f64::INFINITY
+        }
+    };
+    let min_by = |set: &[usize], key: &dyn Fn(usize) -> (f64, f64)| -> Option<usize> {
+        set.iter().copied().min_by(|&a, &b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+        })
+    };
+    let all: Vec<usize> = (0..n).collect();
+    let feas: Vec<usize> = all.iter().copied().filter(|&i| feasible(i)).collect();
+    if !feas.is_empty() {
+        return min_by(&feas, &|i| (f(i, "f4"), f(i, "f2")));
+    }
+    let reached: Vec<usize> = all
+        .iter()
+        .copied()
+        .filter(|&i| {
+            if pull_up {
+                (f(i, "h_f_m") - 408_000.0).abs() <= 408.0
+            } else {
+                f(i, "f1") <= REACHED_F1
+            }
+        })
+        .collect();
+    if !reached.is_empty() {
+        return min_by(&reached, &|i| (f(i, "f2"), f(i, "f4")));
+    }
+    min_by(&all, &|i| (f(i, "f1") + f(i, "f2"), f(i, "f4")))
+}
+
 /// Relative change with a floor (NaN when either value is not finite).
 pub fn relative_change(nominal: f64, other: f64, floor: f64) -> f64 {
     if !(nominal.is_finite() && other.is_finite()) {
