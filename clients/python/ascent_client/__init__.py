@@ -21,6 +21,7 @@ from .client import (
     front,
     is_terminal,
     state_name,
+    verification,
 )
 from .jobspec import JobSpecError, job_from_dict, load_job
 
@@ -36,4 +37,5 @@ __all__ = [
     "pb",
     "pb_grpc",
     "state_name",
+    "verification",
 ]

@@ -258,3 +258,34 @@ class AscentClient:
 def front(result: pb.JobResult) -> list[list[float]]:
     """The result's non-dominated set as a list of objective vectors (final-stage objectives)."""
     return [list(ind.f) for ind in result.front]
+
+
+def verification(result: pb.JobResult) -> list[dict]:
+    """The result's verification (ascent jobs): one dict per verified individual with its
+    ``role`` (``best``, ``competitive`` or ``best, competitive``), ``x``, ``f``, ``verdict``,
+    ``robust``, ``max_change`` and ``reflights``: a dict per re-flight (``half-step``,
+    ``quarter-step``, ``density+1%``, ``thrust-point+1m``, ``thrust-point-1m``, ``mass+0.5%``)
+    with ``feasible`` and ``changes`` (relative change per quantity name of
+    ``result.verification_quantities``). Empty for benchmarks."""
+    names = list(result.verification_quantities)
+    out = []
+    for v in result.verification:
+        out.append(
+            {
+                "role": v.role,
+                "x": list(v.individual.x),
+                "f": list(v.individual.f),
+                "nominal_feasible": v.nominal_feasible,
+                "robust": v.robust,
+                "verdict": v.verdict,
+                "max_change": v.max_change,
+                "reflights": {
+                    r.name: {
+                        "feasible": r.feasible,
+                        "changes": dict(zip(names, r.changes, strict=True)),
+                    }
+                    for r in v.reflights
+                },
+            }
+        )
+    return out

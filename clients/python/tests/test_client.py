@@ -31,6 +31,7 @@ from ascent_client import (
     load_job,
     pb,
     state_name,
+    verification,
 )
 
 ZDT1_TRUE_HV = 120.0 + 2.0 / 3.0
@@ -138,6 +139,45 @@ def test_zdt1_end_to_end(client):
     assert len(res.populations) == 1 and len(res.populations[0].individuals) == POP
     run_dir = Path(res.run_dir)
     assert (run_dir / "result.json").is_file() and (run_dir / "front.csv").is_file()
+
+
+def test_ascent_result_carries_its_verification(client):
+    """An ascent job's result carries the verification of its best individual: the six
+    re-flights of docs/jobs.md ("Verification"), each with the relative change of every
+    compared quantity, and a verdict that follows the 1 % rule. A benchmark has none."""
+    job = {
+        "name": "py-ascent-verification",
+        "seed": 3176319168,
+        "problem": {
+            "ascent": {"phase": "acceleration", "parameter_set": "gamma-law", "nodes": 3}
+        },
+        "archipelago": {"islands": [{"algorithm": "nsga2", "population": 8}]},
+        "stages": [
+            {"start_generation": 0, "objectives": ["c_E+p_Emon", "p_q+p_qdot+p_na+p_nf+p_trim"]}
+        ],
+        "stop": {"generations": 1},
+    }
+    res = client.wait(client.submit(job), timeout_s=300)
+    assert res.state == pb.JOB_STATE_SUCCEEDED, res.message
+    ver = verification(res)
+    assert ver and ver[0]["role"].startswith("best")
+    names = list(res.verification_quantities)
+    assert names == [
+        "fuel_kg", "max_q_pa", "max_qdot_w_m2", "h_f_m", "v_f_m_s", "gamma_f_deg", "f1", "f2",
+    ]
+    for v in ver:
+        assert list(v["reflights"]) == [
+            "half-step", "quarter-step", "density+1%",
+            "thrust-point+1m", "thrust-point-1m", "mass+0.5%",
+        ]
+        worst = max(
+            (c if c == c else math.inf)
+            for r in v["reflights"].values()
+            for c in r["changes"].values()
+        )
+        same = all(r["feasible"] == v["nominal_feasible"] for r in v["reflights"].values())
+        assert v["robust"] == (worst <= 0.01 and same), v["verdict"]
+    assert verification(client.wait(client.submit(small_zdt1()), timeout_s=120)) == []
 
 
 def test_toml_file_and_dict_give_the_same_result(client, tmp_path):
