@@ -1239,18 +1239,34 @@ impl Loop {
         let cfg =
             crate::ascent_problem::config(&ascent).map_err(|e| Stop::Failed(e.to_string()))?;
         let pull_up = cfg.phase.trim().eq_ignore_ascii_case("pull-up");
-        // Candidates: the union of the final populations.
+        // Candidates: the final populations (island order, which the competitive rule reads,
+        // like the report, which stores them), then the archive members not in them (the best
+        // of `shrink_centre` may be one).
         let mut cands: Vec<Chosen> = Vec::new();
-        for (i, isl) in islands.iter().enumerate() {
-            for ind in isl.algo.population() {
-                if let Some((raw, feasible)) = isl.lookup(&ind.x) {
-                    cands.push(Chosen {
-                        role: String::new(),
-                        island: i,
-                        ind: ind.clone(),
-                        raw: raw.clone(),
-                        feasible: *feasible,
-                    });
+        let bits = |x: &[f64]| -> Vec<u64> { x.iter().map(|v| v.to_bits()).collect() };
+        let mut seen = std::collections::HashSet::new();
+        for in_population in [true, false] {
+            for (i, isl) in islands.iter().enumerate() {
+                let members = if in_population {
+                    isl.algo.population()
+                } else {
+                    isl.algo.archive()
+                };
+                for ind in members {
+                    let fresh = seen.insert(bits(&ind.x));
+                    if !(in_population || fresh) {
+                        continue;
+                    }
+                    if let Some((raw, feasible)) = isl.lookup(&ind.x) {
+                        cands.push(Chosen {
+                            role: String::new(),
+                            in_population,
+                            island: i,
+                            ind: ind.clone(),
+                            raw: raw.clone(),
+                            feasible: *feasible,
+                        });
+                    }
                 }
             }
         }
@@ -1261,8 +1277,9 @@ impl Loop {
         let idx = |n: &str| names.iter().position(|m| m == n);
         let exprs = &self.valid.stages[self.stage].exprs;
         let best_x = arch::shrink_centre(islands, exprs).map(|(_, x, _, _)| x);
+        let n_comp = cands.iter().take_while(|c| c.in_population).count();
         let comp = ver::competitive_index(
-            cands.len(),
+            n_comp,
             |i| cands[i].feasible,
             |i, k| {
                 idx(k)
@@ -1383,6 +1400,8 @@ impl Loop {
 #[derive(Clone)]
 struct Chosen {
     role: String,
+    /// A member of a final population (else of an archive only).
+    in_population: bool,
     island: usize,
     ind: Individual,
     raw: Vec<f64>,
