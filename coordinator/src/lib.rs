@@ -5,7 +5,8 @@
 //! ([`spec`], TOML job files and protobuf), problems as raw-objective evaluators ([`problem`],
 //! shared with the worker), objective expressions ([`objective`]), the worker pool and
 //! dispatcher ([`dispatch`]), the job manager ([`jobs`]), run directories ([`rundir`]) and the
-//! gRPC service ([`server`]).
+//! gRPC service ([`server`]). Problem building is the `ascent-problems` crate (re-exported in
+//! [`problem`], [`ascent_problem`] and [`spec`]).
 
 pub mod algo;
 pub mod archipelago;

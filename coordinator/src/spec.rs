@@ -7,23 +7,17 @@ use crate::algo::{self, AlgorithmSpec};
 use crate::objective::ObjectiveExpr;
 use crate::problem::{self, ProblemInfo};
 use ascent_proto::pb;
-use ascent_shared::Bounds;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// The problem part of a job spec and the error type of every spec check live in
+/// `ascent-problems` (shared with the worker).
+pub use ascent_problems::{AscentSpec, BenchmarkSpec, ProblemSpec, SpecError};
+
 /// Smallest island population accepted (the algorithms may ask for more).
 pub const MIN_POPULATION: u32 = 8;
-
-/// A bad field of a job spec.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field}: {message}")]
-pub struct SpecError {
-    /// Dotted path of the field, e.g. `archipelago.islands[0].population`.
-    pub field: String,
-    pub message: String,
-}
 
 fn err(field: impl Into<String>, message: impl Into<String>) -> SpecError {
     SpecError {
@@ -75,36 +69,6 @@ pub enum OnPoison {
     /// The job fails with the reason.
     Fail,
 }
-
-/// The problem: exactly one of `benchmark` and `ascent`, and optional bounds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProblemSpec {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub benchmark: Option<BenchmarkSpec>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ascent: Option<AscentSpec>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bounds: Option<Bounds>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BenchmarkSpec {
-    /// zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2.
-    pub name: String,
-    /// 0 or absent = conventional dimension.
-    #[serde(default)]
-    pub dim: u32,
-    /// 0 or absent = conventional number of objectives.
-    #[serde(default)]
-    pub n_obj: u32,
-}
-
-/// An ascent problem: the simulator's `AscentConfig` as a table (`phase`, `parameter_set`,
-/// `nodes`, `constraints`, `bounds`, `initial_controls`, `objectives`, ...; see docs/jobs.md).
-/// Parsed (unknown settings refused) when the job is validated.
-pub type AscentSpec = BTreeMap<String, serde_json::Value>;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -758,143 +722,8 @@ fn algo_err(island_field: &str, e: algo::AlgoError) -> SpecError {
 
 // ------------------------------------------------------------------------------------------
 // Conversions to and from protobuf. `TryFrom<pb::X>` destructures every field so that a new
-// proto field breaks the build here.
+// proto field breaks the build here. (The problem part is in `ascent_problems::spec`.)
 // ------------------------------------------------------------------------------------------
-
-impl ProblemSpec {
-    pub fn to_pb(&self) -> pb::ProblemSpec {
-        let kind = if let Some(b) = &self.benchmark {
-            Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
-                name: b.name.clone(),
-                dim: b.dim,
-                n_obj: b.n_obj,
-            }))
-        } else {
-            self.ascent
-                .as_ref()
-                .map(|a| pb::problem_spec::Kind::Ascent(ascent_to_pb(a)))
-        };
-        pb::ProblemSpec {
-            kind,
-            bounds: self.bounds.as_ref().map(|b| pb::Bounds {
-                lower: b.lower.clone(),
-                upper: b.upper.clone(),
-            }),
-        }
-    }
-}
-
-impl TryFrom<pb::ProblemSpec> for ProblemSpec {
-    type Error = SpecError;
-    fn try_from(p: pb::ProblemSpec) -> Result<Self, SpecError> {
-        let pb::ProblemSpec { kind, bounds } = p;
-        let (benchmark, ascent) = match kind {
-            None => return Err(err("problem", "needs a benchmark or an ascent problem")),
-            Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem { name, dim, n_obj })) => {
-                (Some(BenchmarkSpec { name, dim, n_obj }), None)
-            }
-            Some(pb::problem_spec::Kind::Ascent(a)) => (None, Some(ascent_from_pb(a)?)),
-        };
-        let bounds = bounds.map(|pb::Bounds { lower, upper }| Bounds { lower, upper });
-        Ok(ProblemSpec {
-            benchmark,
-            ascent,
-            bounds,
-        })
-    }
-}
-
-fn ascent_to_pb(a: &AscentSpec) -> pb::AscentProblem {
-    let mut rest = a.clone();
-    let phase = match rest.remove("phase") {
-        Some(serde_json::Value::String(s)) => s,
-        Some(other) => other.to_string(),
-        None => String::new(),
-    };
-    let parameter_set = match rest.remove("parameter_set") {
-        Some(serde_json::Value::String(s)) => s,
-        Some(other) => {
-            rest.insert("parameter_set".into(), other);
-            String::new()
-        }
-        None => String::new(),
-    };
-    let nodes = match rest.get("nodes").and_then(|v| v.as_u64()) {
-        Some(n) if n > 0 && n <= u64::from(u32::MAX) => {
-            rest.remove("nodes");
-            n as u32
-        }
-        _ => 0,
-    };
-    let mut constraints = BTreeMap::new();
-    if let Some(serde_json::Value::Object(c)) = rest.get("constraints") {
-        if c.values().all(|v| v.is_number()) {
-            for (k, v) in c {
-                constraints.insert(k.clone(), v.as_f64().unwrap_or(f64::NAN));
-            }
-            rest.remove("constraints");
-        }
-    }
-    let config_json = if rest.is_empty() {
-        String::new()
-    } else {
-        serde_json::to_string(&rest).unwrap_or_default()
-    };
-    pb::AscentProblem {
-        phase,
-        parameter_set,
-        nodes,
-        constraints,
-        config_json,
-    }
-}
-
-fn ascent_from_pb(a: pb::AscentProblem) -> Result<AscentSpec, SpecError> {
-    let pb::AscentProblem {
-        phase,
-        parameter_set,
-        nodes,
-        constraints,
-        config_json,
-    } = a;
-    let mut t: AscentSpec = if config_json.trim().is_empty() {
-        BTreeMap::new()
-    } else {
-        serde_json::from_str(&config_json).map_err(|e| {
-            err(
-                "problem.ascent.config_json",
-                format!("not a JSON object: {e}"),
-            )
-        })?
-    };
-    if !phase.is_empty() {
-        t.insert("phase".into(), serde_json::Value::String(phase));
-    }
-    if !parameter_set.is_empty() {
-        t.insert(
-            "parameter_set".into(),
-            serde_json::Value::String(parameter_set),
-        );
-    }
-    if nodes > 0 {
-        t.insert("nodes".into(), serde_json::Value::from(nodes));
-    }
-    if !constraints.is_empty() {
-        let obj: serde_json::Map<String, serde_json::Value> = constraints
-            .into_iter()
-            .map(|(k, v)| {
-                (
-                    k,
-                    serde_json::Number::from_f64(v)
-                        .map(serde_json::Value::Number)
-                        .unwrap_or(serde_json::Value::Null),
-                )
-            })
-            .collect();
-        t.insert("constraints".into(), serde_json::Value::Object(obj));
-    }
-    Ok(t)
-}
 
 fn params_to_pb(
     params: &BTreeMap<String, serde_json::Value>,
@@ -1200,6 +1029,7 @@ pub fn from_toml(text: &str) -> Result<JobSpec, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ascent_shared::Bounds;
 
     pub(crate) fn zdt1_spec() -> JobSpec {
         from_toml(

@@ -233,9 +233,7 @@ pub(crate) fn restart_plan(
             ),
         });
     }
-    bounds
-        .validate()
-        .map_err(|e| AlgoError::InvalidBounds(e.to_string()))?;
+    check_bounds(bounds)?;
     if bounds.dim() != old.dim() {
         return Err(AlgoError::InvalidBounds(format!(
             "new bounds have dimension {}, the problem has {}",
@@ -266,9 +264,7 @@ pub fn build(
     seed: u64,
 ) -> Result<Box<dyn Algorithm>, AlgoError> {
     spec.validate()?;
-    bounds
-        .validate()
-        .map_err(|e| AlgoError::InvalidBounds(e.to_string()))?;
+    check_bounds(bounds)?;
     if n_obj < 2 {
         return Err(AlgoError::InvalidObjectives(format!(
             "{} is multi-objective and needs at least 2 objectives, got {n_obj}",
@@ -448,6 +444,17 @@ pub(crate) fn check_state_vectors(
             .map_err(|e| AlgoError::State(format!("{what}[{i}]: {e}")))?;
     }
     Ok(())
+}
+
+/// Checks the bounds an algorithm is built for or restarted within, with the one bounds check of
+/// the workspace ([`ascent_problems::check_bounds`]): `bounds: lower[1]: must be <= ...`.
+fn check_bounds(bounds: &Bounds) -> Result<(), AlgoError> {
+    ascent_problems::check_bounds("bounds", bounds).map_err(|e| {
+        AlgoError::InvalidBounds(match e.field.strip_prefix("bounds.") {
+            Some(entry) => format!("{entry}: {}", e.message),
+            None => e.message,
+        })
+    })
 }
 
 /// The common body of [`Algorithm::reinitialise`]: checks the indices against the population
