@@ -20,9 +20,9 @@
 
 use crate::service::{spawn_with_address, ChildGuard};
 use anyhow::{anyhow, bail, Context, Result};
-use ascent_coordinator::auth::AuthChannel as Channel;
 use ascent_coordinator::rundir::state_name;
 use ascent_coordinator::spec::{self, JobSpec};
+use ascent_net::AuthChannel as Channel;
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use clap::Args;
@@ -788,9 +788,9 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
 
 async fn connect(
     url: &str,
-    token: Option<&ascent_coordinator::auth::Token>,
+    token: Option<&ascent_net::auth::Token>,
 ) -> Result<CoordinatorClient<Channel>> {
-    let url = ascent_coordinator::dispatch::normalise_address(url);
+    let url = ascent_net::normalise_address(url);
     let ch = tonic::transport::Endpoint::from_shared(url.clone())
         .with_context(|| format!("bad coordinator URL `{url}`"))?
         .connect_timeout(Duration::from_secs(5))
@@ -1049,9 +1049,9 @@ fn run_jobs(
         return Ok(0);
     }
     let token = match coordinator {
-        Some(_) => match ascent_coordinator::auth::load_token(token_file, "ASCENT_TOKEN")? {
+        Some(_) => match ascent_net::auth::load_token(token_file, "ASCENT_TOKEN")? {
             Some(t) => Some(t),
-            None => ascent_coordinator::auth::load_token(None, "ASCENT_CLIENT_TOKEN")?,
+            None => ascent_net::auth::load_token(None, "ASCENT_CLIENT_TOKEN")?,
         },
         None => None,
     };

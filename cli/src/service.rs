@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 // Every coordinator client of this module sends the token (if any) through `AuthChannel`.
-use ascent_coordinator::auth::AuthChannel as Channel;
+use ascent_net::AuthChannel as Channel;
 
 /// The default job of `ascent demo`: the thesis's standard acceleration-phase problem.
 pub const DEFAULT_JOB: &str = include_str!("../../examples/jobs/acceleration-moead.toml");
@@ -54,9 +54,8 @@ pub struct Conn {
 impl Conn {
     /// Connects to the coordinator with this connection's token and TLS settings.
     async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
-        let token =
-            ascent_coordinator::auth::load_token(self.token_file.as_deref(), "ASCENT_TOKEN")?;
-        let tls = ascent_coordinator::tls::client_tls(
+        let token = ascent_net::auth::load_token(self.token_file.as_deref(), "ASCENT_TOKEN")?;
+        let tls = ascent_net::tls::client_tls(
             self.tls_ca.as_deref(),
             self.tls_cert.as_deref(),
             self.tls_key.as_deref(),
@@ -180,10 +179,10 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
 
 async fn connect_with(
     url: &str,
-    token: Option<ascent_coordinator::auth::Token>,
+    token: Option<ascent_net::auth::Token>,
     tls: Option<tonic::transport::ClientTlsConfig>,
 ) -> Result<CoordinatorClient<Channel>> {
-    let url = ascent_coordinator::dispatch::normalise_address(url);
+    let url = ascent_net::normalise_address(url);
     let mut ep = tonic::transport::Endpoint::from_shared(url.clone())
         .with_context(|| format!("bad coordinator URL `{url}`"))?
         .connect_timeout(Duration::from_secs(5));
@@ -766,7 +765,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 pub fn run_bench_rpc(a: BenchRpcArgs) -> Result<()> {
     use ascent_proto::pb::evaluator_client::EvaluatorClient;
     runtime()?.block_on(async {
-        let url = ascent_coordinator::dispatch::normalise_address(&a.worker);
+        let url = ascent_net::normalise_address(&a.worker);
         let ch = tonic::transport::Endpoint::from_shared(url.clone())?
             .tcp_nodelay(true)
             .connect()

@@ -52,7 +52,7 @@
 //! takes `max_attempts` such coincidences to quarantine it; a poison vector that kills or hangs
 //! every worker it reaches is isolated in log2(chunk) + `max_attempts` failures.
 
-use crate::auth::AuthChannel;
+use ascent_net::{AuthChannel, Outbound};
 use ascent_proto::pb;
 use ascent_proto::pb::evaluator_client::EvaluatorClient;
 use std::collections::{BTreeMap, HashMap, VecDeque};
@@ -268,18 +268,25 @@ pub struct WorkerPool {
     workers: Mutex<BTreeMap<String, WorkerEntry>>,
     changed: Notify,
     next_attempt: AtomicU64,
+    /// How workers are called: the worker token and the TLS settings for https:// URLs.
+    outbound: Outbound,
 }
 
-fn make_client(address: &str) -> Result<EvaluatorClient<AuthChannel>, DispatchError> {
+fn make_client(
+    address: &str,
+    outbound: &Outbound,
+) -> Result<EvaluatorClient<AuthChannel>, DispatchError> {
     let ep = Endpoint::from_shared(address.to_string()).map_err(|e| DispatchError::BadAddress {
         address: address.into(),
         message: e.to_string(),
     })?;
     // TLS to the worker when the coordinator was given --worker-tls-ca and the URL is https.
-    let ep = crate::auth::worker_endpoint(ep).map_err(|e| DispatchError::BadAddress {
-        address: address.into(),
-        message: e.to_string(),
-    })?;
+    let ep = outbound
+        .endpoint(ep)
+        .map_err(|e| DispatchError::BadAddress {
+            address: address.into(),
+            message: e.to_string(),
+        })?;
     let ch = ep
         .connect_timeout(Duration::from_secs(2))
         .tcp_nodelay(true)
@@ -287,19 +294,12 @@ fn make_client(address: &str) -> Result<EvaluatorClient<AuthChannel>, DispatchEr
         .keep_alive_timeout(Duration::from_secs(5))
         .connect_lazy();
     // Every EvaluateBatch call carries the worker token (a no-op wrapper without one).
-    Ok(EvaluatorClient::new(crate::auth::outbound_worker(ch))
+    Ok(EvaluatorClient::new(outbound.channel(ch))
         .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
         .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES))
 }
 
-/// Normalises `host:port` to `http://host:port`.
-pub fn normalise_address(address: &str) -> String {
-    if address.contains("://") {
-        address.to_string()
-    } else {
-        format!("http://{address}")
-    }
-}
+pub use ascent_net::normalise_address;
 
 /// A part of a batch (indices into it), with its failure history.
 #[derive(Debug, Clone, PartialEq)]
@@ -562,11 +562,18 @@ impl Drop for InFlightGuard {
 }
 
 impl WorkerPool {
+    /// A pool that calls workers without a token and without TLS.
     pub fn new() -> Arc<Self> {
+        Self::with_outbound(Outbound::default())
+    }
+
+    /// A pool that calls workers with `outbound`'s worker token and TLS settings.
+    pub fn with_outbound(outbound: Outbound) -> Arc<Self> {
         Arc::new(Self {
             workers: Mutex::new(BTreeMap::new()),
             changed: Notify::new(),
             next_attempt: AtomicU64::new(1),
+            outbound,
         })
     }
 
@@ -578,7 +585,7 @@ impl WorkerPool {
     /// Adds a static worker (never expires; re-admitted by the prober after failures).
     pub fn add_static(&self, address: &str) -> Result<(), DispatchError> {
         let address = normalise_address(address);
-        let client = make_client(&address)?;
+        let client = make_client(&address, &self.outbound)?;
         self.lock()
             .insert(address, WorkerEntry::new(client, Origin::Static, 0));
         self.changed.notify_waiters();
@@ -596,7 +603,7 @@ impl WorkerPool {
             e.threads = threads;
             e.healthy = !e.benched(now);
         } else {
-            let client = make_client(&address)?;
+            let client = make_client(&address, &self.outbound)?;
             w.insert(
                 address.clone(),
                 WorkerEntry::new(client, Origin::Registered, threads),

@@ -6,12 +6,11 @@
 //! shared with the worker), objective expressions ([`objective`]), the worker pool and
 //! dispatcher ([`dispatch`]), the job manager ([`jobs`]), run directories ([`rundir`]) and the
 //! gRPC service ([`server`]). Problem building is the `ascent-problems` crate (re-exported in
-//! [`problem`], [`ascent_problem`] and [`spec`]).
+//! [`problem`], [`ascent_problem`] and [`spec`]); tokens, TLS and serving are `ascent-net`.
 
 pub mod algo;
 pub mod archipelago;
 pub mod ascent_problem;
-pub mod auth;
 pub mod checkpoint;
 pub mod dispatch;
 pub mod error;
@@ -22,4 +21,3 @@ pub mod problem;
 pub mod rundir;
 pub mod server;
 pub mod spec;
-pub mod tls;

@@ -41,6 +41,18 @@ pub struct Limits {
     pub max_concurrent_streams: u32,
 }
 
+impl Limits {
+    /// The transport limits of the coordinator's gRPC server.
+    pub fn transport(&self) -> Result<ascent_net::Transport, ascent_net::TransportError> {
+        ascent_net::Transport::new(
+            self.max_message_bytes,
+            self.request_timeout_s,
+            self.concurrency_per_connection,
+            self.max_concurrent_streams,
+        )
+    }
+}
+
 impl Default for Limits {
     fn default() -> Self {
         Self {
@@ -55,5 +67,16 @@ impl Default for Limits {
             concurrency_per_connection: 256,
             max_concurrent_streams: 1024,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_limits_make_a_transport() {
+        let d = Limits::default().transport().expect("defaults");
+        assert_eq!(d.max_message_bytes, ascent_proto::MAX_MESSAGE_BYTES);
     }
 }

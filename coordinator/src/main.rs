@@ -1,11 +1,11 @@
 //! `ascent-coordinator`: the gRPC coordinator (jobs, dispatch to workers, run directories).
 
-use ascent_coordinator::auth::{self, AuthLayer, Tokens};
 use ascent_coordinator::dispatch::{DispatchOptions, WorkerPool};
 use ascent_coordinator::jobs::{JobManager, ManagerOptions};
-use ascent_coordinator::server::{shutdown_signal, CoordinatorService};
-use ascent_coordinator::tls::{
-    base_routes, client_tls, serve, spawn_plain_health, ServerTlsArgs, Transport,
+use ascent_coordinator::server::CoordinatorService;
+use ascent_net::auth::{self, AuthLayer, Tokens};
+use ascent_net::{
+    base_routes, client_tls, serve, shutdown_signal, spawn_plain_health, Outbound, ServerTlsArgs,
 };
 use ascent_proto::pb::coordinator_server::CoordinatorServer;
 use clap::Parser;
@@ -84,14 +84,14 @@ async fn main() -> anyhow::Result<()> {
          and ASCENT_WORKER_TOKEN[_FILE]) or mutual TLS (--tls-cert, --tls-key, --tls-client-ca)",
     )
     .map_err(anyhow::Error::msg)?;
-    let transport = Transport::from_limits(&args.limits)?;
+    let transport = args.limits.transport()?;
     let tls = args.tls.config()?;
-    auth::set_worker_outbound(auth::WorkerOutbound {
+    let outbound = Outbound {
         token: tokens.worker.clone(),
         tls: client_tls(args.worker_tls_ca.as_deref(), None, None)?,
-    });
+    };
     std::fs::create_dir_all(&args.run_dir)?;
-    let pool = WorkerPool::new();
+    let pool = WorkerPool::with_outbound(outbound);
     for w in &args.workers {
         pool.add_static(w)?;
     }

@@ -1,6 +1,5 @@
-//! The `ascent.v1.Coordinator` gRPC service, and the server setup shared with the worker:
-//! health (tonic-health), reflection (v1 and v1alpha), explicit message limits, and graceful
-//! shutdown on SIGTERM/SIGINT.
+//! The `ascent.v1.Coordinator` gRPC service. The serving set-up shared with the worker (health,
+//! reflection, message limits, graceful shutdown) is in `ascent-net`.
 
 use crate::error::Error;
 use crate::jobs::{is_terminal, JobManager};
@@ -281,49 +280,4 @@ impl Coordinator for CoordinatorService {
             .collect();
         Ok(Response::new(pb::ListWorkersResponse { workers }))
     }
-}
-
-/// Resolves on SIGTERM or SIGINT (Ctrl-C).
-pub async fn shutdown_signal() {
-    let ctrl_c = async {
-        let _ = tokio::signal::ctrl_c().await;
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        _ = ctrl_c => {},
-        _ = term => {},
-    }
-}
-
-/// Reflection services (v1 and v1alpha) for `ascent.v1` and health.
-pub fn reflection_services() -> Result<
-    (
-        tonic_reflection::server::v1::ServerReflectionServer<
-            impl tonic_reflection::server::v1::ServerReflection,
-        >,
-        tonic_reflection::server::v1alpha::ServerReflectionServer<
-            impl tonic_reflection::server::v1alpha::ServerReflection,
-        >,
-    ),
-    tonic_reflection::server::Error,
-> {
-    let v1 = tonic_reflection::server::Builder::configure()
-        .register_encoded_file_descriptor_set(ascent_proto::FILE_DESCRIPTOR_SET)
-        .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
-        .build_v1()?;
-    let v1alpha = tonic_reflection::server::Builder::configure()
-        .register_encoded_file_descriptor_set(ascent_proto::FILE_DESCRIPTOR_SET)
-        .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
-        .build_v1alpha()?;
-    Ok((v1, v1alpha))
 }

@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use tonic::transport::Channel;
 
-pub use ascent_coordinator::auth::AuthChannel;
+pub use ascent_net::AuthChannel;
 pub use specs::zdt1_toml;
 
 pub mod specs;
@@ -360,7 +360,7 @@ impl ClientAuth {
     /// The token of `ASCENT_TOKEN_FILE` or `ASCENT_TOKEN` (as the `ascent` CLI reads it).
     pub fn from_env() -> Self {
         let file = std::env::var_os("ASCENT_TOKEN_FILE").map(PathBuf::from);
-        let token = ascent_coordinator::auth::load_token(file.as_deref(), "ASCENT_TOKEN")
+        let token = ascent_net::auth::load_token(file.as_deref(), "ASCENT_TOKEN")
             .expect("token from ASCENT_TOKEN_FILE / ASCENT_TOKEN")
             .map(|t| t.expose().to_string());
         Self {
@@ -391,7 +391,7 @@ pub async fn try_connect_auth(
     let token = auth
         .token
         .as_deref()
-        .map(|t| ascent_coordinator::auth::Token::new(t, "test token").expect("test token"));
+        .map(|t| ascent_net::auth::Token::new(t, "test token").expect("test token"));
     Ok(CoordinatorClient::new(AuthChannel::new(ch, token.as_ref()))
         .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
         .max_encoding_message_size(usize::MAX))

@@ -9,12 +9,12 @@
 
 mod faults;
 
-use ascent_coordinator::auth::{self, AuthChannel, AuthLayer, Token};
 use ascent_coordinator::problem::{build_problem, RawProblem};
-use ascent_coordinator::server::shutdown_signal;
 use ascent_coordinator::spec::ProblemSpec;
-use ascent_coordinator::tls::{
-    base_routes, client_tls, serve, spawn_plain_health, ServerTlsArgs, Transport,
+use ascent_net::auth::{self, AuthLayer, Token};
+use ascent_net::{
+    base_routes, client_tls, normalise_address, serve, shutdown_signal, spawn_plain_health,
+    AuthChannel, ServerTlsArgs, Transport,
 };
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
@@ -380,7 +380,7 @@ async fn main() -> anyhow::Result<()> {
     let reg = args.coordinator.clone().map(|c| {
         tokio::spawn(registration(
             Upstream {
-                url: ascent_coordinator::dispatch::normalise_address(&c),
+                url: normalise_address(&c),
                 token: worker_token.clone(),
                 tls: upstream_tls.clone(),
             },

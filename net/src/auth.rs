@@ -9,14 +9,14 @@
 //! (neither the content nor the length of a token leaks through timing). Health
 //! (`grpc.health.v1`) never needs a token.
 //!
-//! On the calling side, [`AuthChannel`] wraps a tonic `Channel` and adds the header to every
-//! request; without a token it adds nothing.
+//! On the calling side, [`crate::channel::AuthChannel`] wraps a tonic `Channel` and adds the
+//! header to every request; without a token it adds nothing.
 
 use sha2::{Digest, Sha256};
 use std::future::Future;
 use std::path::{Path, PathBuf};
 use std::pin::Pin;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use std::task::{Context, Poll};
 use subtle::ConstantTimeEq;
 use tonic::body::Body;
@@ -338,74 +338,6 @@ where
             }
         }
     }
-}
-
-/// A tonic `Channel` that adds `authorization: Bearer <token>` to every request (nothing
-/// without a token). Use it in place of `Channel` in a generated client.
-#[derive(Clone, Debug)]
-pub struct AuthChannel {
-    inner: tonic::transport::Channel,
-    header: Option<HeaderValue>,
-}
-
-impl AuthChannel {
-    pub fn new(inner: tonic::transport::Channel, token: Option<&Token>) -> Self {
-        Self {
-            inner,
-            header: token.map(|t| {
-                let mut h = t.header_value();
-                h.set_sensitive(true);
-                h
-            }),
-        }
-    }
-}
-
-impl tower::Service<http::Request<Body>> for AuthChannel {
-    type Response = http::Response<Body>;
-    type Error = tonic::transport::Error;
-    type Future = tonic::transport::channel::ResponseFuture;
-
-    fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Self::Error>> {
-        tower::Service::poll_ready(&mut self.inner, cx)
-    }
-
-    fn call(&mut self, mut req: http::Request<Body>) -> Self::Future {
-        if let Some(h) = &self.header {
-            req.headers_mut().insert(AUTH_HEADER, h.clone());
-        }
-        tower::Service::call(&mut self.inner, req)
-    }
-}
-
-/// How the coordinator reaches workers: the worker token and the TLS settings for `https://`
-/// worker URLs. Set once at start ([`set_worker_outbound`]); unset = no token, no TLS.
-#[derive(Debug, Clone, Default)]
-pub struct WorkerOutbound {
-    pub token: Option<Token>,
-    pub tls: Option<tonic::transport::ClientTlsConfig>,
-}
-
-static WORKER_OUTBOUND: OnceLock<WorkerOutbound> = OnceLock::new();
-
-/// Sets how the coordinator calls workers. Only the first call has an effect.
-pub fn set_worker_outbound(o: WorkerOutbound) {
-    let _ = WORKER_OUTBOUND.set(o);
-}
-
-/// Applies the worker TLS settings to an endpoint whose URL is `https://`.
-pub fn worker_endpoint(
-    ep: tonic::transport::Endpoint,
-) -> Result<tonic::transport::Endpoint, tonic::transport::Error> {
-    match WORKER_OUTBOUND.get().and_then(|o| o.tls.clone()) {
-        Some(tls) if ep.uri().scheme_str() == Some("https") => ep.tls_config(tls),
-        _ => Ok(ep),
-    }
-}
-
-/// Wraps a channel to a worker with the worker token (if configured).
-pub fn outbound_worker(ch: tonic::transport::Channel) -> AuthChannel {
-    AuthChannel::new(ch, WORKER_OUTBOUND.get().and_then(|o| o.token.as_ref()))
 }
 
 /// Refuses a non-loopback listen address unless authentication is configured. `needs` names
