@@ -46,7 +46,7 @@ pub fn ascent_problem(r: &pb::JobResult) -> Result<Option<AscentProblem>> {
     let Some(a) = &spec.problem.ascent else {
         return Ok(None);
     };
-    let cfg = ascent_coordinator::ascent_problem::config(a)
+    let cfg = ascent_problems::ascent::config(a)
         .map_err(|e| anyhow!("{}: problem.ascent: {e}", r.job_id))?;
     let mut p = AscentProblem::new(cfg).context("problem.ascent")?;
     if let Some(b) = &spec.problem.bounds {

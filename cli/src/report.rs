@@ -112,7 +112,7 @@ pub fn run_problem(run: &StoredRun) -> Result<Option<AscentProblem>> {
     let Some(a) = &run.spec.problem.ascent else {
         return Ok(None);
     };
-    let cfg = ascent_coordinator::ascent_problem::config(a)
+    let cfg = ascent_problems::ascent::config(a)
         .map_err(|e| anyhow::anyhow!("{}: problem.ascent: {e}", run.case))?;
     let mut p = AscentProblem::new(cfg).with_context(|| format!("{}: problem", run.case))?;
     if let Some(b) = &run.spec.problem.bounds {
@@ -1546,8 +1546,7 @@ mod tests {
     fn evaluated_run(cat: &Catalogue, case: &str, seed: u64, n: usize) -> StoredRun {
         let job = plan_job(cat, cat.case(case).unwrap(), seed, true).unwrap();
         let cfg =
-            ascent_coordinator::ascent_problem::config(job.spec.problem.ascent.as_ref().unwrap())
-                .unwrap();
+            ascent_problems::ascent::config(job.spec.problem.ascent.as_ref().unwrap()).unwrap();
         let p = AscentProblem::new(cfg).unwrap();
         let b = p.bounds();
         let keep: Vec<usize> = KEPT_RAW

@@ -504,7 +504,7 @@ pub fn direct_run(spec: &ascent_coordinator::spec::JobSpec) -> (Vec<Vec<f64>>, V
     use ascent_coordinator::objective::compose_all;
     use std::collections::HashMap;
     let valid = spec.validate().expect("valid spec");
-    let problem = ascent_coordinator::problem::build_problem(&spec.problem).expect("problem");
+    let problem = ascent_problems::build_problem(&spec.problem).expect("problem");
     let n_raw = valid.info.raw_names.len();
     let mut stage = 0usize;
     let mut algos: Vec<Box<dyn Algorithm>> = valid

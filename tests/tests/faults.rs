@@ -15,9 +15,9 @@
 use ascent_coordinator::algo::{self, Algorithm};
 use ascent_coordinator::jobs::{union_front, FAILED_RAW_VALUE};
 use ascent_coordinator::objective::compose_all;
-use ascent_coordinator::problem::build_problem;
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::{bin, direct_run, job, run_job, start_worker, zdt1_toml, Cluster, Proc};
+use ascent_problems::build_problem;
 use ascent_proto::pb;
 use std::io::BufRead;
 use std::process::{Command, Stdio};
@@ -430,7 +430,7 @@ impl pb::evaluator_server::Evaluator for Faulty {
             .problem
             .ok_or_else(|| tonic::Status::invalid_argument("problem: is missing"))
             .and_then(|p| {
-                ascent_coordinator::spec::ProblemSpec::try_from(p)
+                ascent_problems::ProblemSpec::try_from(p)
                     .map_err(|e| tonic::Status::invalid_argument(e.to_string()))
             })?;
         let p = build_problem(&spec).map_err(|e| tonic::Status::invalid_argument(e.to_string()))?;

@@ -9,13 +9,12 @@
 
 mod faults;
 
-use ascent_coordinator::problem::{build_problem, RawProblem};
-use ascent_coordinator::spec::ProblemSpec;
 use ascent_net::auth::{self, AuthLayer, Token};
 use ascent_net::{
     base_routes, client_tls, normalise_address, serve, shutdown_signal, spawn_plain_health,
     AuthChannel, ServerTlsArgs, Transport,
 };
+use ascent_problems::{build_problem, ProblemSpec, RawProblem};
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use ascent_proto::pb::evaluator_server::{Evaluator, EvaluatorServer};
@@ -419,7 +418,7 @@ async fn main() -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ascent_coordinator::spec::BenchmarkSpec;
+    use ascent_problems::BenchmarkSpec;
 
     fn zdt1() -> Arc<dyn RawProblem> {
         build_problem(&ProblemSpec {
