@@ -1326,5 +1326,25 @@ mod tests {
         assert!(second > Instant::now() + 2 * BENCH - Duration::from_secs(5));
         let st = pool.status();
         assert_eq!(st[0].rejected, 7);
+        // The next benches double again (4 and 8 x BENCH), then 16 x BENCH exceeds the cap and
+        // every bench after that is MAX_BENCH.
+        for (k, expected) in [
+            (3, 4 * BENCH),
+            (4, 8 * BENCH),
+            (5, MAX_BENCH),
+            (6, MAX_BENCH),
+        ] {
+            pool.lock().get_mut(a).expect("entry").benched_until = None;
+            for _ in 0..BAD_ANSWER_STREAK {
+                pool.rejected_bad(a);
+            }
+            let t = until(&pool).expect("benched");
+            let now = Instant::now();
+            assert!(
+                t > now + expected - Duration::from_secs(5) && t <= now + expected,
+                "bench {k}: {:?} from now, expected {expected:?}",
+                t - now
+            );
+        }
     }
 }

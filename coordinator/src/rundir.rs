@@ -373,7 +373,11 @@ mod tests {
     /// Disk full (events.jsonl a symlink to /dev/full: ENOSPC) and a run directory replaced by
     /// a regular file (ENOTDIR; chmod does not stop root): each kind of write failure is
     /// reported once (first failure), counted after, summarised, and never panics.
+    ///
+    /// Needs /dev/full: ignored (visibly) off Linux, and fails on a Linux system without it
+    /// rather than passing with the disk-full half untested.
     #[test]
+    #[cfg_attr(not(target_os = "linux"), ignore = "needs /dev/full (Linux)")]
     fn write_failures_are_reported_once_and_summarised() {
         let root = std::env::temp_dir().join(format!("ascent-rundir-full-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
@@ -385,18 +389,19 @@ mod tests {
         let (dir, warning) = RunDir::create(&root, "job-0001", &spec);
         assert_eq!(warning, None);
         assert_eq!(dir.append_event(&pb::ProgressEvent::default()), None);
-        if std::path::Path::new("/dev/full").exists() {
-            std::fs::remove_file(dir.path().join("events.jsonl")).expect("rm");
-            std::os::unix::fs::symlink("/dev/full", dir.path().join("events.jsonl"))
-                .expect("symlink");
-            let first = dir.append_event(&pb::ProgressEvent::default());
-            let first = first.expect("first failure reported");
-            assert!(first.contains("events.jsonl"), "{first}");
-            assert!(first.contains("continues in memory"), "{first}");
-            assert_eq!(dir.append_event(&pb::ProgressEvent::default()), None);
-            let sum = dir.failure_summary().expect("summary");
-            assert!(sum.contains("events.jsonl: 2 failed"), "{sum}");
-        }
+        assert!(
+            std::path::Path::new("/dev/full").exists(),
+            "this test needs /dev/full (ENOSPC on every write); it is missing"
+        );
+        std::fs::remove_file(dir.path().join("events.jsonl")).expect("rm");
+        std::os::unix::fs::symlink("/dev/full", dir.path().join("events.jsonl")).expect("symlink");
+        let first = dir.append_event(&pb::ProgressEvent::default());
+        let first = first.expect("first failure reported");
+        assert!(first.contains("events.jsonl"), "{first}");
+        assert!(first.contains("continues in memory"), "{first}");
+        assert_eq!(dir.append_event(&pb::ProgressEvent::default()), None);
+        let sum = dir.failure_summary().expect("summary");
+        assert!(sum.contains("events.jsonl: 2 failed"), "{sum}");
         // The directory replaced by a file: checkpoint and result fail (ENOTDIR).
         std::fs::remove_dir_all(dir.path()).expect("rm dir");
         std::fs::write(dir.path(), b"not a directory").expect("file");

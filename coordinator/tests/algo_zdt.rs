@@ -107,8 +107,9 @@ fn val_zdt1_tabu_hypervolume() {
     assert!(t < 120.64 && r < 120.64);
 }
 
-/// Thresholds for the other benchmarks (tests below): the measured mean over seeds 1..=10 (in
-/// brackets in each row) rounded down by a margin of about 0.3 % of the gap to the analytic
+/// Thresholds for the other benchmarks (the `regress_*` tests below: their thresholds are this
+/// implementation's own measured output, not an independent reference): the measured mean over
+/// seeds 1..=10 (in brackets in each row) rounded down by a margin of about 0.3 % of the gap to the analytic
 /// maximum or more, so that any real loss of convergence fails while the figures stay the measured ones.
 /// Analytic maxima (reference (11, 11)): ZDT2 121 - 2/3 = 120.3333; ZDT3 128.7781 (dense
 /// front); ZDT4 as ZDT1, 120.6667; ZDT6 117.5182 (dense front, f1 >= 0.2808). DTLZ2 with
@@ -138,7 +139,7 @@ fn check_table(kind: BenchmarkKind, table: [(AlgorithmSpec, f64); 5]) {
 // Thresholds per row; the measured mean over seeds 1..=10 is in brackets.
 
 #[test]
-fn val_zdt2_hypervolume() {
+fn regress_zdt2_hypervolume() {
     check_table(
         BenchmarkKind::Zdt2,
         [
@@ -152,7 +153,7 @@ fn val_zdt2_hypervolume() {
 }
 
 #[test]
-fn val_zdt3_hypervolume() {
+fn regress_zdt3_hypervolume() {
     check_table(
         BenchmarkKind::Zdt3,
         [
@@ -166,7 +167,7 @@ fn val_zdt3_hypervolume() {
 }
 
 #[test]
-fn val_zdt4_hypervolume() {
+fn regress_zdt4_hypervolume() {
     check_table(
         BenchmarkKind::Zdt4,
         [
@@ -180,7 +181,7 @@ fn val_zdt4_hypervolume() {
 }
 
 #[test]
-fn val_zdt6_hypervolume() {
+fn regress_zdt6_hypervolume() {
     check_table(
         BenchmarkKind::Zdt6,
         [
@@ -194,7 +195,7 @@ fn val_zdt6_hypervolume() {
 }
 
 #[test]
-fn val_dtlz2_hypervolume() {
+fn regress_dtlz2_hypervolume() {
     check_table(
         BenchmarkKind::Dtlz2,
         [

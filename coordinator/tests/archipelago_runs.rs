@@ -313,7 +313,7 @@ fn edge_probabilities_and_best_kill() {
             .map(|&i| algos[1].population()[i].clone())
             .collect()
     };
-    // Weight 0 never fires, weight 1 always: over 20 barriers, only 1 -> 0.
+    // Weight 0 never fires, weight 1 always: at this one barrier, only 1 -> 0.
     let mut refs: Vec<&mut dyn Algorithm> = algos.iter_mut().map(|a| a.as_mut() as _).collect();
     let moves = mg.migrate(&mut refs, 2).unwrap();
     assert_eq!(moves.len(), 1);
@@ -448,12 +448,14 @@ fn archipelago_examples_validate() {
 
 /// Thesis section 6.4.1 (Figures 6.14/6.15): the parallel set-up (one MOEA/D and one
 /// NSGA-II-tabu island of 100, the 2 best every 5 generations, fair replacement) converges to
-/// the ZDT1 front by 500 generations. Source of the threshold: the coordinator README's table
-/// (parallel, n = 100, IGD 0.0027 at 500 generations, measured with the algo helper's driver);
+/// the ZDT1 front by 500 generations. A regression check: the threshold is this implementation's
+/// own measured output, not an independent reference. Source of the threshold: the coordinator
+/// README's table (parallel, n = 100, IGD 0.0027 at 500 generations, measured with the algo
+/// helper's driver);
 /// tolerance: IGD < 0.004 (about 1.5 times that figure; measured here 0.0021-0.0023) against
 /// 1000 points of the analytic front f2 = 1 - sqrt(f1), for seeds 1-3 (the example job).
 #[test]
-fn val_thesis_6_4_1_parallel_setup_converges_on_zdt1() {
+fn regress_thesis_6_4_1_parallel_setup_converges_on_zdt1() {
     let path = format!(
         "{}/../examples/jobs/archipelago-zdt1-moead-tabu.toml",
         env!("CARGO_MANIFEST_DIR")

@@ -575,12 +575,10 @@ fn shrink_records_round_trip_through_a_checkpoint() {
     assert!(old.shrinks.is_empty());
 }
 
-/// Figures: size and write time (serialise + temp file + fsync + rename + directory fsync) of the
-/// checkpoint of an ascent job with one NSGA-II island of population 100 after its initial
-/// population and one generation (200 trajectories). Prints; asserts only that it round-trips.
-#[test]
-fn ascent_checkpoint_size_and_time() {
-    let spec = from_toml(
+/// The ascent job of the checkpoint tests below: one NSGA-II island of population 100 on the
+/// standard acceleration problem, 2 generations.
+fn ascent_job() -> JobSpec {
+    from_toml(
         r#"
         seed = 3176319168
         [problem.ascent]
@@ -597,7 +595,38 @@ fn ascent_checkpoint_size_and_time() {
         generations = 2
         "#,
     )
-    .expect("spec");
+    .expect("spec")
+}
+
+/// The checkpoint of an ascent job after its initial population and one generation (200
+/// trajectories), written atomically and read back, restores bit for bit.
+#[test]
+fn ascent_checkpoint_round_trips() {
+    let spec = ascent_job();
+    let valid = spec.validate().expect("valid");
+    let mut eval = evaluator(&spec);
+    let mut st = start(&valid, &mut eval);
+    advance(&mut st, &valid, 0, 1, &mut eval);
+    let dir = std::env::temp_dir().join(format!("ascent-ck-round-trip-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let bytes = checkpoint_of(&st, &spec, 1).to_bytes();
+    ascent_coordinator::rundir::write_atomic(&dir, checkpoint::FILE_NAME, &bytes).expect("write");
+    let read = std::fs::read(dir.join(checkpoint::FILE_NAME)).expect("read");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(read, bytes);
+    let back = restore(&read, &spec, &valid);
+    assert_eq!(bits(&back.islands), bits(&st.islands));
+}
+
+/// A timing benchmark, not a test (run it with `cargo test --release -p ascent-coordinator
+/// --test shrink_checkpoint -- --ignored --nocapture bench_`): size and write time (serialise +
+/// temp file + fsync + rename + directory fsync) of the checkpoint of [`ascent_job`] after its
+/// initial population and one generation. Prints the figures; asserts only that the last
+/// checkpoint written round-trips.
+#[test]
+#[ignore = "timing benchmark: prints checkpoint size and write time; run with --ignored --nocapture"]
+fn bench_ascent_checkpoint_size_and_time() {
+    let spec = ascent_job();
     let valid = spec.validate().expect("valid");
     let mut eval = evaluator(&spec);
     let mut st = start(&valid, &mut eval);

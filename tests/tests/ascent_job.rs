@@ -62,8 +62,57 @@ async fn short_ascent_job_matches_direct_run_and_reports_raw_objectives() {
     let rx: Vec<Vec<f64>> = r.front.iter().map(|i| i.x.clone()).collect();
     assert_eq!(rf, f);
     assert_eq!(rx, x);
-    assert_eq!(
-        r.hypervolume.to_bits(),
-        ascent_coordinator::jobs::front_hypervolume(&f, &r.reference_point).to_bits()
+    // The reported hypervolume against one computed here independently of the coordinator's
+    // hypervolume code (slicing along the third objective, 2-D sweeps in each slab); equal up
+    // to rounding (the summation orders differ).
+    assert_eq!(r.reference_point.len(), 3);
+    let expected = hypervolume_3d(&rf, &r.reference_point);
+    assert!(expected > 0.0, "the front dominates no volume: {rf:?}");
+    assert!(
+        (r.hypervolume - expected).abs() <= 1e-10 * expected,
+        "reported {} but the direct sum gives {expected}",
+        r.hypervolume
     );
+}
+
+/// The area dominated by 2-D points (minimisation) up to `r`: sorted by the first objective,
+/// each point that lowers the best second objective so far adds the rectangle between it, the
+/// previous best and `r[0]`.
+fn hypervolume_2d(points: &[[f64; 2]], r: [f64; 2]) -> f64 {
+    let mut pts: Vec<[f64; 2]> = points
+        .iter()
+        .copied()
+        .filter(|p| p[0] < r[0] && p[1] < r[1])
+        .collect();
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let mut best = r[1];
+    let mut area = 0.0;
+    for p in pts {
+        if p[1] < best {
+            area += (r[0] - p[0]) * (best - p[1]);
+            best = p[1];
+        }
+    }
+    area
+}
+
+/// The volume dominated by 3-D points (minimisation) up to `r`: between consecutive values of
+/// the third objective, the slab's cross-section is the 2-D area of the points at or below it.
+fn hypervolume_3d(points: &[Vec<f64>], r: &[f64]) -> f64 {
+    let mut pts: Vec<&Vec<f64>> = points
+        .iter()
+        .filter(|p| p.iter().zip(r).all(|(a, b)| a < b))
+        .collect();
+    pts.sort_by(|a, b| a[2].total_cmp(&b[2]));
+    let mut volume = 0.0;
+    for k in 0..pts.len() {
+        let top = if k + 1 < pts.len() {
+            pts[k + 1][2]
+        } else {
+            r[2]
+        };
+        let below: Vec<[f64; 2]> = pts[..=k].iter().map(|p| [p[0], p[1]]).collect();
+        volume += hypervolume_2d(&below, [r[0], r[1]]) * (top - pts[k][2]);
+    }
+    volume
 }

@@ -448,12 +448,16 @@ async fn checkpoint_of_another_format_version_is_refused() {
 /// root, so chmod would not stop the writes): the job completes with the same result as a clean
 /// run, the events, the summary and the result message report the failures, and the coordinator
 /// serves another job.
+///
+/// Needs /dev/full: ignored (visibly) off Linux, and fails on a Linux system without it rather
+/// than passing without testing anything.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[cfg_attr(not(target_os = "linux"), ignore = "needs /dev/full (Linux)")]
 async fn disk_full_mid_job_is_reported_and_the_coordinator_keeps_serving() {
-    if !Path::new("/dev/full").exists() {
-        eprintln!("no /dev/full: skipped");
-        return;
-    }
+    assert!(
+        Path::new("/dev/full").exists(),
+        "this test needs /dev/full (ENOSPC on every write); it is missing"
+    );
     let s = Setup::start(1).await;
     let mut c = s.client().await;
     let spec = ring3(150);

@@ -179,13 +179,15 @@ def test_cancel_ends_the_job_cancelled(client):
     long_job = small_zdt1()
     long_job["stop"]["generations"] = 1_000_000
     job_id = client.submit(long_job)
-    # Cancel once it runs (its first event), then follow it to its end.
-    first = next(iter(client.watch(job_id, timeout_s=60)))
-    assert first.job_id == job_id
+    # Cancel once every island has completed two generations, then follow it to its end.
+    seen = next(e for e in client.watch(job_id, timeout_s=60) if e.generation >= 2)
+    assert seen.job_id == job_id
     client.cancel(job_id)
     res = client.wait(job_id, timeout_s=60, check=False)
     assert res.state == pb.JOB_STATE_CANCELLED, state_name(res.state)
-    assert res.generations < 1_000_000
+    # The result counts the generations already run. (That it stopped short of the spec's
+    # 1,000,000 is what CANCELLED says; a bound `< 1_000_000` could not fail within 60 s.)
+    assert res.generations >= seen.generation
     with pytest.raises(JobFailed):
         client.wait(job_id, timeout_s=60)
 
