@@ -278,6 +278,16 @@ impl Cluster {
 
     /// `n_workers` workers that do not register, passed to the coordinator as `--worker URL`.
     pub async fn start_static(n_workers: usize, threads: usize) -> Cluster {
+        Self::start_static_with(n_workers, threads, &[]).await
+    }
+
+    /// [`Cluster::start_static`] with extra coordinator arguments. Static workers never expire
+    /// from the coordinator's listing (registered ones do, 10 s after their last lease renewal).
+    pub async fn start_static_with(
+        n_workers: usize,
+        threads: usize,
+        extra_args: &[&str],
+    ) -> Cluster {
         let run_dir = temp_dir("runs");
         let workers: Vec<Proc> = (0..n_workers)
             .map(|_| start_worker(None, threads))
@@ -292,6 +302,7 @@ impl Cluster {
             args.push("--worker".into());
             args.push(w.url());
         }
+        args.extend(extra_args.iter().map(|s| s.to_string()));
         let coordinator = Proc::spawn("ascent-coordinator", &args);
         let c = Cluster {
             coordinator,

@@ -231,13 +231,17 @@ async fn repeated_sigkill_of_workers_gives_the_clean_result() {
     assert_eq!(listed, expected, "dead workers still listed: {ws:?}");
 }
 
-/// Faults 2: a worker SIGSTOPped for 2.5 s with a chunk deadline of 1 s: the chunk is
+/// Faults 2: a worker SIGSTOPped for 3 s with a chunk deadline of 2 s: the chunk is
 /// reassigned, the job records the timeout and the retry and gives the clean result; after
 /// SIGCONT the late answer is discarded and counted against the worker, which is re-admitted.
+/// Margins: a chunk in flight at the SIGSTOP was sent at most 2 s before it, so it times out
+/// while the worker is stopped (at least 1 s before the SIGCONT), and its RPC stays open until
+/// 4 x 2 s after the send (at least 5 s after the SIGSTOP), so the answer after the SIGCONT has
+/// at least 2 s to arrive and be counted as late.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn stopped_worker_times_out_and_its_late_answer_is_discarded() {
     let spec = zdt1("faults-stop", 200, 22, 0.0);
-    let cluster = Cluster::start(2, 1, &["--chunk-size", "2", "--chunk-timeout-s", "1"]).await;
+    let cluster = Cluster::start(2, 1, &["--chunk-size", "2", "--chunk-timeout-s", "2"]).await;
     let mut c = cluster.client().await;
     let victim = &cluster.workers[0];
     let victim_url = victim.url();
@@ -248,7 +252,7 @@ async fn stopped_worker_times_out_and_its_late_answer_is_discarded() {
             signal(victim, "-STOP");
             let pid = pid.clone();
             resumer = Some(std::thread::spawn(move || {
-                std::thread::sleep(Duration::from_millis(2500));
+                std::thread::sleep(Duration::from_millis(3000));
                 let _ = Command::new("kill").args(["-CONT", &pid]).status();
             }));
         }

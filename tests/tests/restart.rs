@@ -8,6 +8,7 @@
 //! coordinator keeps serving. Workers are given to the coordinator with `--worker URL`, so the
 //! restarted coordinator finds them without re-registration.
 
+use ascent_coordinator::jobs::is_terminal;
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::{connect, job, run_job, start_worker, temp_dir, zdt1_toml, Proc};
 use ascent_proto::pb;
@@ -99,6 +100,17 @@ impl Drop for Setup {
             w.kill();
         }
         let _ = std::fs::remove_dir_all(&self.run_dir);
+    }
+}
+
+/// Sends `sig` (e.g. `-STOP`, `-CONT`) to every process of `procs`.
+fn signal_all(procs: &[Proc], sig: &str) {
+    for p in procs {
+        let st = std::process::Command::new("kill")
+            .args([sig, &p.child.id().to_string()])
+            .status()
+            .expect("run kill");
+        assert!(st.success(), "kill {sig}");
     }
 }
 
@@ -309,6 +321,24 @@ async fn kill_resume_compare(spec: JobSpec, kill_at: u32) -> pb::JobResult {
     assert!(
         last.state != pb::JobState::Succeeded as i32,
         "the job finished before the kill: make it longer"
+    );
+    // The event above only says the job was running when it was sent. So that the job cannot
+    // finish between the check and the kill, the workers are paused (SIGSTOP) first; the
+    // job's state is then asked for, the coordinator killed, and the workers resumed.
+    signal_all(&s.workers, "-STOP");
+    let state = c
+        .get_job(pb::JobId { job_id: id.clone() })
+        .await
+        .expect("get job")
+        .into_inner()
+        .summary
+        .expect("summary")
+        .state;
+    s.coordinator.kill();
+    signal_all(&s.workers, "-CONT");
+    assert!(
+        !is_terminal(pb::JobState::try_from(state).unwrap_or_default()),
+        "the job ended (state {state}) before the kill: make it longer"
     );
     s.kill_and_restart().await;
     let mut c = s.client().await;

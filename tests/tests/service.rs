@@ -144,9 +144,10 @@ async fn one_and_two_workers_give_identical_results() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killed_worker_does_not_change_the_result() {
     // 300 generations in chunks of 2 vectors (20 round trips a generation): the job runs long
-    // enough that the kill at generation 5 lands mid-job.
+    // enough that the kill at generation 5 lands mid-job. Static workers: a registered one
+    // would leave the listing 10 s after the kill (its lease), racing the check below.
     let spec = zdt1_nsga2(300, 9);
-    let mut cluster = Cluster::start(2, 1, &["--chunk-size", "2"]).await;
+    let mut cluster = Cluster::start_static_with(2, 1, &["--chunk-size", "2"]).await;
     let mut c = cluster.client().await;
     let mut victim = Some(cluster.workers.remove(0));
     let victim_url = victim.as_ref().map(|w| w.url()).unwrap_or_default();
