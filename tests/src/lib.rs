@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use tonic::transport::Channel;
 
-pub use ascent_coordinator::auth::AuthChannel;
+pub use ascent_net::AuthChannel;
 pub use specs::zdt1_toml;
 
 pub mod specs;
@@ -278,6 +278,16 @@ impl Cluster {
 
     /// `n_workers` workers that do not register, passed to the coordinator as `--worker URL`.
     pub async fn start_static(n_workers: usize, threads: usize) -> Cluster {
+        Self::start_static_with(n_workers, threads, &[]).await
+    }
+
+    /// [`Cluster::start_static`] with extra coordinator arguments. Static workers never expire
+    /// from the coordinator's listing (registered ones do, 10 s after their last lease renewal).
+    pub async fn start_static_with(
+        n_workers: usize,
+        threads: usize,
+        extra_args: &[&str],
+    ) -> Cluster {
         let run_dir = temp_dir("runs");
         let workers: Vec<Proc> = (0..n_workers)
             .map(|_| start_worker(None, threads))
@@ -292,6 +302,7 @@ impl Cluster {
             args.push("--worker".into());
             args.push(w.url());
         }
+        args.extend(extra_args.iter().map(|s| s.to_string()));
         let coordinator = Proc::spawn("ascent-coordinator", &args);
         let c = Cluster {
             coordinator,
@@ -360,7 +371,7 @@ impl ClientAuth {
     /// The token of `ASCENT_TOKEN_FILE` or `ASCENT_TOKEN` (as the `ascent` CLI reads it).
     pub fn from_env() -> Self {
         let file = std::env::var_os("ASCENT_TOKEN_FILE").map(PathBuf::from);
-        let token = ascent_coordinator::auth::load_token(file.as_deref(), "ASCENT_TOKEN")
+        let token = ascent_net::auth::load_token(file.as_deref(), "ASCENT_TOKEN")
             .expect("token from ASCENT_TOKEN_FILE / ASCENT_TOKEN")
             .map(|t| t.expose().to_string());
         Self {
@@ -391,7 +402,7 @@ pub async fn try_connect_auth(
     let token = auth
         .token
         .as_deref()
-        .map(|t| ascent_coordinator::auth::Token::new(t, "test token").expect("test token"));
+        .map(|t| ascent_net::auth::Token::new(t, "test token").expect("test token"));
     Ok(CoordinatorClient::new(AuthChannel::new(ch, token.as_ref()))
         .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
         .max_encoding_message_size(usize::MAX))
@@ -504,7 +515,7 @@ pub fn direct_run(spec: &ascent_coordinator::spec::JobSpec) -> (Vec<Vec<f64>>, V
     use ascent_coordinator::objective::compose_all;
     use std::collections::HashMap;
     let valid = spec.validate().expect("valid spec");
-    let problem = ascent_coordinator::problem::build_problem(&spec.problem).expect("problem");
+    let problem = ascent_problems::build_problem(&spec.problem).expect("problem");
     let n_raw = valid.info.raw_names.len();
     let mut stage = 0usize;
     let mut algos: Vec<Box<dyn Algorithm>> = valid

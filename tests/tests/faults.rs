@@ -15,9 +15,9 @@
 use ascent_coordinator::algo::{self, Algorithm};
 use ascent_coordinator::jobs::{union_front, FAILED_RAW_VALUE};
 use ascent_coordinator::objective::compose_all;
-use ascent_coordinator::problem::build_problem;
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::{bin, direct_run, job, run_job, start_worker, zdt1_toml, Cluster, Proc};
+use ascent_problems::build_problem;
 use ascent_proto::pb;
 use std::io::BufRead;
 use std::process::{Command, Stdio};
@@ -231,13 +231,17 @@ async fn repeated_sigkill_of_workers_gives_the_clean_result() {
     assert_eq!(listed, expected, "dead workers still listed: {ws:?}");
 }
 
-/// Faults 2: a worker SIGSTOPped for 2.5 s with a chunk deadline of 1 s: the chunk is
+/// Faults 2: a worker SIGSTOPped for 3 s with a chunk deadline of 2 s: the chunk is
 /// reassigned, the job records the timeout and the retry and gives the clean result; after
 /// SIGCONT the late answer is discarded and counted against the worker, which is re-admitted.
+/// Margins: a chunk in flight at the SIGSTOP was sent at most 2 s before it, so it times out
+/// while the worker is stopped (at least 1 s before the SIGCONT), and its RPC stays open until
+/// 4 x 2 s after the send (at least 5 s after the SIGSTOP), so the answer after the SIGCONT has
+/// at least 2 s to arrive and be counted as late.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn stopped_worker_times_out_and_its_late_answer_is_discarded() {
     let spec = zdt1("faults-stop", 200, 22, 0.0);
-    let cluster = Cluster::start(2, 1, &["--chunk-size", "2", "--chunk-timeout-s", "1"]).await;
+    let cluster = Cluster::start(2, 1, &["--chunk-size", "2", "--chunk-timeout-s", "2"]).await;
     let mut c = cluster.client().await;
     let victim = &cluster.workers[0];
     let victim_url = victim.url();
@@ -248,7 +252,7 @@ async fn stopped_worker_times_out_and_its_late_answer_is_discarded() {
             signal(victim, "-STOP");
             let pid = pid.clone();
             resumer = Some(std::thread::spawn(move || {
-                std::thread::sleep(Duration::from_millis(2500));
+                std::thread::sleep(Duration::from_millis(3000));
                 let _ = Command::new("kill").args(["-CONT", &pid]).status();
             }));
         }
@@ -430,7 +434,7 @@ impl pb::evaluator_server::Evaluator for Faulty {
             .problem
             .ok_or_else(|| tonic::Status::invalid_argument("problem: is missing"))
             .and_then(|p| {
-                ascent_coordinator::spec::ProblemSpec::try_from(p)
+                ascent_problems::ProblemSpec::try_from(p)
                     .map_err(|e| tonic::Status::invalid_argument(e.to_string()))
             })?;
         let p = build_problem(&spec).map_err(|e| tonic::Status::invalid_argument(e.to_string()))?;
