@@ -560,6 +560,44 @@ fn section_verification(ctx: &Ctx) -> String {
             }
         }
     }
+    // Runs of an older fitness version: their competitive individuals judged by this build.
+    let current = ascent_shared::objectives::FITNESS_VERSION;
+    let raw_of = |f: &Flight, n: &str| {
+        ascent_shared::objectives::raw_index(n)
+            .and_then(|i| f.evaluation.raw.get(i).copied())
+            .unwrap_or(f64::NAN)
+    };
+    let (mut old_n, mut untrimmed, mut penalised, mut was_feasible, mut now_infeasible) =
+        (0usize, 0usize, 0usize, 0usize, 0usize);
+    for r in ctx.views.values().flatten() {
+        if r.run.fitness_version >= current {
+            continue;
+        }
+        let Some(f) = &r.flight else { continue };
+        old_n += 1;
+        if raw_of(f, "t_untrimmed_s") > 0.0 {
+            untrimmed += 1;
+            if raw_of(f, "p_trim") > 0.0 && !f.evaluation.feasible {
+                penalised += 1;
+            }
+        }
+        if r.comp_ind().is_some_and(|i| i.feasible) {
+            was_feasible += 1;
+            if !f.evaluation.feasible {
+                now_infeasible += 1;
+            }
+        }
+    }
+    if old_n > 0 {
+        let _ = writeln!(
+            s,
+            "Runs of an older fitness version, their competitive individuals re-flown with this \
+             build (version {current}): {old_n} runs; {untrimmed} of these individuals fly \
+             untrimmed for part of the flight, and {penalised} of those now have p_trim > 0 and \
+             are infeasible; {was_feasible} were feasible under their version, of which \
+             {now_infeasible} are infeasible now.\n"
+        );
+    }
     if rows.is_empty() {
         let _ = writeln!(
             s,
@@ -1400,7 +1438,8 @@ fn section_missing(ctx: &Ctx, meta: &ReportMeta) -> String {
         let _ = writeln!(
             s,
             "Catalogue cases with no stored run at all ({} of {}): {}. Run them with \
-             `ascent reproduce --all --out DIR` (resumable: stored jobs are skipped).\n",
+             `ascent reproduce --case ID --out DIR` or `--set NAME` with one of their sets \
+             (resumable: stored jobs are skipped).\n",
             not_run.len(),
             ctx.cat.cases.len(),
             not_run.join(", ")
