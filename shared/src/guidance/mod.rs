@@ -627,6 +627,48 @@ impl NodeGuidance {
         self
     }
 
+    /// The command at `input`: the interpolants the parameter set uses, the throttle law by
+    /// `law` (phi) and, for the gamma sets, the commanded flight-path angle rate by `gamma_rate`
+    /// (hold: the per-step integral; continuous: the integral as a state), then the alpha of that
+    /// rate. The throttle is evaluated first (its law may update state).
+    fn command_with(
+        &mut self,
+        input: &GuidanceInput<'_>,
+        law: impl FnOnce(&mut ThrottleLaw, &GuidanceInput<'_>) -> f64,
+        gamma_rate: impl FnOnce(&mut NodeSteering, &GuidanceInput<'_>, f64) -> f64,
+    ) -> GuidanceCommand {
+        // Only the interpolants the parameter set uses are evaluated.
+        let x = input.e_hat;
+        let mut hints = self.hints;
+        let [ha, hm, hd] = &mut hints;
+        let throttle = match self.set.magnitude {
+            ThrustMagnitude::Phi => ThrottleCommand::Phi(self.magnitude.eval_from(x, hm)),
+            ThrustMagnitude::ThrottleFactor => {
+                ThrottleCommand::ThrottleFactor(self.magnitude.eval_from(x, hm))
+            }
+            ThrustMagnitude::ThrottleLaw => ThrottleCommand::Phi(law(&mut self.law, input)),
+        };
+        let tvc = match self.set.direction {
+            ThrustDirection::NoTvc => TvcMode::Off,
+            _ => self.tvc(self.direction.eval_from(x, hd)),
+        };
+        let steer = self.alpha.eval_from(x, ha);
+        self.hints = hints;
+        let alpha_rad = match self.set.steering {
+            Steering::Alpha => steer,
+            Steering::Gamma => {
+                let rate = gamma_rate(&mut self.steer, input, steer);
+                self.steer.alpha_for_rate(input, rate)
+            }
+            Steering::GammaDot => self.steer.alpha_for_rate(input, steer),
+        };
+        GuidanceCommand {
+            alpha_rad,
+            throttle,
+            tvc,
+        }
+    }
+
     fn at(&self, e_hat: f64) -> (f64, f64, f64) {
         (
             self.alpha.eval(e_hat),
@@ -646,36 +688,11 @@ impl NodeGuidance {
 
 impl Guidance for NodeGuidance {
     fn command(&mut self, input: &GuidanceInput<'_>) -> GuidanceCommand {
-        // Only the interpolants the parameter set uses are evaluated.
-        let x = input.e_hat;
-        let mut hints = self.hints;
-        let [ha, hm, hd] = &mut hints;
-        let throttle = match self.set.magnitude {
-            ThrustMagnitude::Phi => ThrottleCommand::Phi(self.magnitude.eval_from(x, hm)),
-            ThrustMagnitude::ThrottleFactor => {
-                ThrottleCommand::ThrottleFactor(self.magnitude.eval_from(x, hm))
-            }
-            ThrustMagnitude::ThrottleLaw => ThrottleCommand::Phi(self.law.command(input)),
-        };
-        let tvc = match self.set.direction {
-            ThrustDirection::NoTvc => TvcMode::Off,
-            _ => self.tvc(self.direction.eval_from(x, hd)),
-        };
-        let steer = self.alpha.eval_from(x, ha);
-        self.hints = hints;
-        let alpha_rad = match self.set.steering {
-            Steering::Alpha => steer,
-            Steering::Gamma => {
-                let rate = self.steer.gamma_rate_step(input, steer);
-                self.steer.alpha_for_rate(input, rate)
-            }
-            Steering::GammaDot => self.steer.alpha_for_rate(input, steer),
-        };
-        GuidanceCommand {
-            alpha_rad,
-            throttle,
-            tvc,
-        }
+        self.command_with(
+            input,
+            |law, u| law.command(u),
+            |steer, u, gamma_c| steer.gamma_rate_step(u, gamma_c),
+        )
     }
 
     fn needs_forces(&self) -> bool {
@@ -697,38 +714,16 @@ impl Guidance for NodeGuidance {
         z: &[f64],
         dz: &mut [f64],
     ) -> GuidanceCommand {
-        let x = input.e_hat;
-        let mut hints = self.hints;
-        let [ha, hm, hd] = &mut hints;
-        let throttle = match self.set.magnitude {
-            ThrustMagnitude::Phi => ThrottleCommand::Phi(self.magnitude.eval_from(x, hm)),
-            ThrustMagnitude::ThrottleFactor => {
-                ThrottleCommand::ThrottleFactor(self.magnitude.eval_from(x, hm))
-            }
-            ThrustMagnitude::ThrottleLaw => {
-                ThrottleCommand::Phi(self.law.command_continuous(input, &z[..3], &mut dz[..3]))
-            }
-        };
-        let tvc = match self.set.direction {
-            ThrustDirection::NoTvc => TvcMode::Off,
-            _ => self.tvc(self.direction.eval_from(x, hd)),
-        };
-        let steer = self.alpha.eval_from(x, ha);
-        self.hints = hints;
-        let alpha_rad = match self.set.steering {
-            Steering::Alpha => steer,
-            Steering::Gamma => {
-                let (rate, de) = self.steer.gamma_rate_command(input, steer, z[3]);
-                dz[3] = de;
-                self.steer.alpha_for_rate(input, rate)
-            }
-            Steering::GammaDot => self.steer.alpha_for_rate(input, steer),
-        };
-        GuidanceCommand {
-            alpha_rad,
-            throttle,
-            tvc,
-        }
+        let (dz_law, dz_gamma) = dz.split_at_mut(3);
+        self.command_with(
+            input,
+            |law, u| law.command_continuous(u, &z[..3], dz_law),
+            |steer, u, gamma_c| {
+                let (rate, de) = steer.gamma_rate_command(u, gamma_c, z[3]);
+                dz_gamma[0] = de;
+                rate
+            },
+        )
     }
 
     /// The throttle law reads the held thrust, drag and n_a only (Eq 4.36-4.40).

@@ -60,6 +60,16 @@ pub const C_QDOT_2: f64 = 3.0;
 pub const K_NP_N_PER_G: f64 = -262_500.0;
 pub const K_NI_N_PER_G_S: f64 = -140_625.0;
 
+/// The thrust the throttle law commands at one evaluation ([`ThrottleLaw::select`]).
+struct Selected {
+    /// Index of the lowest commanded thrust (0 q, 1 Qdot, 2 n_a).
+    k: usize,
+    t_cmd: f64,
+    phi: f64,
+    sat_high: bool,
+    sat_low: bool,
+}
+
 /// Throttle-law state (integrators).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ThrottleLaw {
@@ -126,6 +136,51 @@ impl ThrottleLaw {
         [t_q, t_qd, t_n]
     }
 
+    /// The lowest of the commanded thrusts `tc` (index and value; +infinity when none is
+    /// finite), the equivalence ratio it needs, clamped to the limits, and whether the
+    /// unclamped ratio was at or beyond the upper / lower limit.
+    fn select(&self, u: &GuidanceInput<'_>, tc: &[f64; 3]) -> Selected {
+        let lim = self.limits;
+        let (k, &t_cmd) = tc
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap_or((0, &f64::INFINITY));
+        let phi_raw = if t_cmd.is_finite() {
+            u.vehicle
+                .engine
+                .phi_for_thrust(u.mach, u.sph.vel_m_s, u.q_pa, t_cmd.max(0.0))
+        } else {
+            lim.phi_max
+        };
+        let phi = if phi_raw.is_finite() {
+            phi_raw.clamp(lim.phi_min, lim.phi_max)
+        } else {
+            lim.phi_max
+        };
+        Selected {
+            k,
+            t_cmd,
+            phi,
+            sat_high: phi_raw.is_nan() || phi_raw >= lim.phi_max,
+            sat_low: phi_raw <= lim.phi_min,
+        }
+    }
+
+    /// The error of constraint `k` (0 q, 1 Qdot, 2 n_a) and whether it is integrated
+    /// (conditional integration: not while phi is clamped and integrating would push the
+    /// command further beyond the clamp; always without anti-windup).
+    fn error_to_integrate(&self, u: &GuidanceInput<'_>, s: &Selected) -> (f64, bool) {
+        let lim = self.limits;
+        let e = match s.k {
+            0 => u.q_pa - lim.q_max_pa,
+            1 => u.qdot_w_m2 - lim.qdot_max_w_m2,
+            _ => u.n_a_g - lim.n_a_max_g,
+        };
+        let held_back = (s.sat_high && e < 0.0) || (s.sat_low && e > 0.0);
+        (e, !self.anti_windup || !held_back)
+    }
+
     /// Continuous mode: phi at this stage for the integrals `z` = `[int_q, int_qdot, int_na]`,
     /// writing their rates into `dz` (only the active constraint's, with the same conditional
     /// integration). The q and Qdot laws (Eq 4.36, 4.38) are algebraic in the state as printed.
@@ -140,102 +195,40 @@ impl ThrottleLaw {
         let n_target = lim.n_a_max_g - K_NI_N_PER_G_S / K_NP_N_PER_G * z[2];
         let t_n = u.thrust_n + u.mass_kg * G0_M_S2 * (n_target - u.n_a_g) / cos_e;
         tc[2] = if t_n.is_finite() { t_n } else { f64::INFINITY };
-        let (k, &t_cmd) = tc
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(b.1))
-            .unwrap_or((0, &f64::INFINITY));
-        let phi_raw = if t_cmd.is_finite() {
-            u.vehicle
-                .engine
-                .phi_for_thrust(u.mach, u.sph.vel_m_s, u.q_pa, t_cmd.max(0.0))
-        } else {
-            lim.phi_max
-        };
-        let phi = if phi_raw.is_finite() {
-            phi_raw.clamp(lim.phi_min, lim.phi_max)
-        } else {
-            lim.phi_max
-        };
-        let sat_high = phi_raw.is_nan() || phi_raw >= lim.phi_max;
-        let sat_low = phi_raw <= lim.phi_min;
-        let aw = self.anti_windup;
-        let integrate =
-            |e: f64| -> bool { !aw || !((sat_high && e < 0.0) || (sat_low && e > 0.0)) };
-        if t_cmd.is_finite() {
-            let e = match k {
-                0 => u.q_pa - lim.q_max_pa,
-                1 => u.qdot_w_m2 - lim.qdot_max_w_m2,
-                _ => u.n_a_g - lim.n_a_max_g,
-            };
-            if integrate(e) {
-                dz[k] = e;
+        let sel = self.select(u, &tc);
+        if sel.t_cmd.is_finite() {
+            let (e, integrate) = self.error_to_integrate(u, &sel);
+            if integrate {
+                dz[sel.k] = e;
             }
         }
-        phi
+        sel.phi
     }
 
     /// Equivalence ratio for this guidance step (updates the active integrator).
     pub fn command(&mut self, u: &GuidanceInput<'_>) -> f64 {
-        let lim = self.limits;
         let tc = self.commanded_thrusts(u);
-        let (k, &t_cmd) = tc
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(b.1))
-            .unwrap_or((0, &f64::INFINITY));
-        let phi_raw = if t_cmd.is_finite() {
-            u.vehicle
-                .engine
-                .phi_for_thrust(u.mach, u.sph.vel_m_s, u.q_pa, t_cmd.max(0.0))
-        } else {
-            lim.phi_max
-        };
-        let phi = if phi_raw.is_finite() {
-            phi_raw.clamp(lim.phi_min, lim.phi_max)
-        } else {
-            lim.phi_max
-        };
-        let sat_high = phi_raw.is_nan() || phi_raw >= lim.phi_max;
-        let sat_low = phi_raw <= lim.phi_min;
-        let dt = u.dt_s;
-        self.active = if t_cmd.is_finite() {
-            Some(match k {
-                0 => ActiveConstraint::DynamicPressure,
-                1 => ActiveConstraint::HeatRate,
-                _ => ActiveConstraint::AxialLoad,
-            })
-        } else {
-            None
-        };
+        let sel = self.select(u, &tc);
+        self.active = sel.t_cmd.is_finite().then_some(match sel.k {
+            0 => ActiveConstraint::DynamicPressure,
+            1 => ActiveConstraint::HeatRate,
+            _ => ActiveConstraint::AxialLoad,
+        });
         // Conditional integration of the active constraint only. All integral gains are
         // negative: a negative error (below the limit) raises the command.
-        let aw = self.anti_windup;
-        let integrate =
-            |e: f64| -> bool { !aw || !((sat_high && e < 0.0) || (sat_low && e > 0.0)) };
-        match self.active {
-            Some(ActiveConstraint::DynamicPressure) => {
-                let e = u.q_pa - lim.q_max_pa;
-                if integrate(e) {
-                    self.int_q_pa_s += e * dt;
-                }
+        if self.active.is_some() {
+            let (e, integrate) = self.error_to_integrate(u, &sel);
+            if integrate {
+                let int = match sel.k {
+                    0 => &mut self.int_q_pa_s,
+                    1 => &mut self.int_qdot_j_m2,
+                    _ => &mut self.int_na_g_s,
+                };
+                *int += e * u.dt_s;
             }
-            Some(ActiveConstraint::HeatRate) => {
-                let e = u.qdot_w_m2 - lim.qdot_max_w_m2;
-                if integrate(e) {
-                    self.int_qdot_j_m2 += e * dt;
-                }
-            }
-            Some(ActiveConstraint::AxialLoad) => {
-                let e = u.n_a_g - lim.n_a_max_g;
-                if integrate(e) {
-                    self.int_na_g_s += e * dt;
-                }
-            }
-            None => {}
         }
-        self.last_thrust_cmd_n = t_cmd;
-        phi
+        self.last_thrust_cmd_n = sel.t_cmd;
+        sel.phi
     }
 }
 

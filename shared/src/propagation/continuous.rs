@@ -476,51 +476,14 @@ impl Simulator {
                 Err(_) => f64::NAN,
             }
         };
-        let mut a = 0.0;
-        let mut fa = match self.event_value(ev, y, stop, &flags) {
+        let fa = match self.event_value(ev, y, stop, &flags) {
             Some(v) => v,
             None => return 1.0,
         };
         if fa >= 0.0 {
             return 0.0;
         }
-        let mut b = 1.0;
-        let mut fb = g(1.0);
-        if !(fb.is_finite() && fa.is_finite()) {
-            return 1.0;
-        }
-        let mut side = 0i32;
-        for _ in 0..60 {
-            let c = (a * fb - b * fa) / (fb - fa);
-            let c = if c.is_finite() && c > a && c < b {
-                c
-            } else {
-                0.5 * (a + b)
-            };
-            let fc = g(c);
-            if !fc.is_finite() {
-                break;
-            }
-            if fc >= 0.0 {
-                b = c;
-                fb = fc;
-                if side == 1 {
-                    fa *= 0.5;
-                }
-                side = 1;
-            } else {
-                a = c;
-                fa = fc;
-                if side == -1 {
-                    fb *= 0.5;
-                }
-                side = -1;
-            }
-            if (b - a) < 1e-12 || fc.abs() < 1e-9 {
-                break;
-            }
-        }
-        b
+        illinois(fa, &mut g)
     }
 }
 
