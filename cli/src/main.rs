@@ -13,6 +13,7 @@ mod plot;
 mod progress;
 mod report;
 mod report_checks;
+mod report_fitness;
 mod report_shrink;
 mod reproduce;
 mod service;

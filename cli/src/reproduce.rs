@@ -1093,6 +1093,8 @@ async fn run_one(
         .await
         .map_err(status_err)?
         .into_inner();
+    let stop = crate::service::interrupted();
+    tokio::pin!(stop);
     loop {
         tokio::select! {
             m = stream.message() => {
@@ -1101,9 +1103,9 @@ async fn run_one(
                     None => break,
                 }
             }
-            _ = tokio::signal::ctrl_c() => {
+            sig = &mut stop => {
                 let _ = c.cancel_job(pb::JobId { job_id: id.clone() }).await;
-                bail!("interrupted: job {id} ({} seed {}) cancelled; stored results are kept", job.case, job.seed);
+                bail!("interrupted by {sig}: job {id} ({} seed {}) cancelled; stored results are kept", job.case, job.seed);
             }
         }
     }

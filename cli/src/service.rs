@@ -651,6 +651,25 @@ fn find_sibling(name: &str) -> Result<PathBuf> {
     )
 }
 
+/// Resolves when the process is asked to stop: Ctrl-C (SIGINT) or, on Unix, SIGTERM (what
+/// `kill`, systemd and container runtimes send). Returns the signal's name. Callers return an
+/// error from there, so that the local coordinator and workers ([`ChildGuard`]) are stopped
+/// on the way out rather than left running.
+pub(crate) async fn interrupted() -> &'static str {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        if let Ok(mut term) = signal(SignalKind::terminate()) {
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => return "SIGINT",
+                _ = term.recv() => return "SIGTERM",
+            }
+        }
+    }
+    let _ = tokio::signal::ctrl_c().await;
+    "SIGINT"
+}
+
 /// A child process killed (SIGTERM first) when dropped.
 pub(crate) struct ChildGuard(Child);
 
@@ -764,7 +783,11 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
             out: Some(&out),
             ..Outputs::default()
         };
-        submit_and_follow(&mut c, &job, true, true, a.json, outputs).await
+        tokio::select! {
+            r = submit_and_follow(&mut c, &job, true, true, a.json, outputs) => r,
+            // The local coordinator and workers are stopped on the way out (their guards).
+            sig = interrupted() => bail!("demo interrupted by {sig}"),
+        }
     })?;
     drop(workers);
     match r {

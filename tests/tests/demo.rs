@@ -87,3 +87,102 @@ fn submit_wait_json_prints_the_result() {
         .expect("run ascent list");
     assert!(String::from_utf8_lossy(&o.stdout).contains("zdt1-nsga2"));
 }
+
+/// The pids of the live (not zombie) child processes of `parent` (Linux /proc).
+#[cfg(target_os = "linux")]
+fn children_of(parent: u32) -> Vec<u32> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir("/proc").expect("/proc").flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        if let Some((state, ppid)) = stat_of(pid) {
+            if ppid == parent && state != 'Z' {
+                v.push(pid);
+            }
+        }
+    }
+    v
+}
+
+/// State and parent pid of a process (None when it is gone).
+#[cfg(target_os = "linux")]
+fn stat_of(pid: u32) -> Option<(char, u32)> {
+    let s = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // "pid (comm) state ppid ...": comm may hold spaces, so split after the last ')'.
+    let rest = &s[s.rfind(')')? + 1..];
+    let mut f = rest.split_whitespace();
+    let state = f.next()?.chars().next()?;
+    let ppid = f.next()?.parse().ok()?;
+    Some((state, ppid))
+}
+
+/// `kill PID` (SIGTERM, what systemd, container runtimes and shells send) stops `ascent
+/// reproduce` and the local coordinator and two workers it started, instead of leaving them
+/// running as orphans.
+#[cfg(target_os = "linux")]
+#[test]
+fn sigterm_stops_reproduce_and_its_local_cluster() {
+    use std::time::{Duration, Instant};
+    let out = temp_dir("sigterm");
+    let catalogue = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/jobs/thesis/catalogue.toml"
+    );
+    let child = Command::new(bin("ascent"))
+        .args([
+            "reproduce",
+            "--case",
+            "CN3.6",
+            "--seeds",
+            "1",
+            "--catalogue",
+            catalogue,
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start ascent reproduce");
+    // Wait for the coordinator and both workers to be up.
+    let t0 = Instant::now();
+    let mut kids = children_of(child.id());
+    while kids.len() < 3 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the local cluster did not start: {kids:?}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+        kids = children_of(child.id());
+    }
+    // Let the job be submitted, then ask the parent to stop.
+    std::thread::sleep(Duration::from_secs(2));
+    let status = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+    let o = child.wait_with_output().expect("wait for ascent reproduce");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{stderr}");
+    assert!(stderr.contains("interrupted by SIGTERM"), "{stderr}");
+    // The children were stopped and reaped by their parent before it exited (an orphan would
+    // live on, re-parented).
+    let alive = |pids: &[u32]| -> Vec<u32> {
+        pids.iter()
+            .copied()
+            .filter(|p| stat_of(*p).is_some_and(|(s, _)| s != 'Z'))
+            .collect()
+    };
+    let t0 = Instant::now();
+    while !alive(&kids).is_empty() && t0.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert_eq!(
+        alive(&kids),
+        Vec::<u32>::new(),
+        "the local coordinator and workers outlived their parent"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
