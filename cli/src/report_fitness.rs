@@ -109,7 +109,8 @@ pub fn group_stats(runs: &[&RunView]) -> GroupStats {
         for v in &run.verification {
             g.verified += 1;
             g.robust += usize::from(v.robust);
-            if v.role == "best" {
+            // "best", or "best, competitive" when the two are one individual.
+            if v.role.split(", ").any(|r| r == "best") {
                 let c = quarter_step_change(v);
                 if !c.is_nan() {
                     g.step_checked += 1;
@@ -174,6 +175,19 @@ fn row(label: &str, set: &str, mode: &str, g: &GroupStats) -> String {
     )
 }
 
+/// The runs of a group, each computation once: a run shared by two cases of the group (the same
+/// job, `shared_from`) counts once.
+fn once<'v, 'a>(runs: &[&'v RunView<'a>]) -> Vec<&'v RunView<'a>> {
+    let mut seen = std::collections::BTreeSet::new();
+    runs.iter()
+        .copied()
+        .filter(|r| {
+            let origin = r.run.shared_from.as_deref().unwrap_or(&r.run.case);
+            seen.insert((origin.to_string(), r.run.seed))
+        })
+        .collect()
+}
+
 /// Is a run's set closed-loop (`gamma-*`, `gammadot-*`)?
 fn closed_loop(set: &str) -> bool {
     set.starts_with("gamma")
@@ -198,8 +212,6 @@ pub fn section_fitness(v: &Views) -> String {
     let mut rows = Vec::new();
     let mut alpha: Vec<&RunView> = Vec::new();
     let (mut cl_cont, mut cl_hold) = (Vec::new(), Vec::new());
-    // A computation shared by two cases (the same job, `shared_from`) counts once in a group.
-    let mut seen = std::collections::BTreeSet::new();
     for case in &v.cat.cases {
         let runs: Vec<&RunView> = v
             .runs(&case.id)
@@ -219,13 +231,6 @@ pub fn section_fitness(v: &Views) -> String {
                 .sets
                 .iter()
                 .any(|x| x == "closed-loop" || x == "closed-loop-hold");
-        let runs: Vec<&RunView> = runs
-            .into_iter()
-            .filter(|r| {
-                let origin = r.run.shared_from.as_deref().unwrap_or(&r.run.case);
-                seen.insert((origin.to_string(), r.run.seed))
-            })
-            .collect();
         if standard && closed_loop(&set) {
             if mode == "continuous" {
                 cl_cont.extend(runs.iter().copied());
@@ -252,7 +257,11 @@ pub fn section_fitness(v: &Views) -> String {
         s.push('\n');
     }
     s.push('\n');
-    s.push_str(&section_recommendation(&cl_cont, &cl_hold, &alpha));
+    s.push_str(&section_recommendation(
+        &once(&cl_cont),
+        &once(&cl_hold),
+        &once(&alpha),
+    ));
     s
 }
 
