@@ -540,15 +540,12 @@ fn section_verification(ctx: &Ctx) -> String {
             for v in &r.run.verification {
                 total += 1;
                 robust += usize::from(v.robust);
-                let step = v
-                    .reflights
-                    .iter()
-                    .filter(|x| x.name.ends_with("-step"))
-                    .flat_map(|x| x.changes.iter().copied())
-                    .fold(
-                        0.0f64,
-                        |a, b| if b.is_nan() { f64::INFINITY } else { a.max(b) },
-                    );
+                let step = crate::report_fitness::largest(
+                    v.reflights
+                        .iter()
+                        .filter(|x| x.name.ends_with("-step"))
+                        .flat_map(|x| x.changes.iter().copied()),
+                );
                 rows.push(format!(
                     "| {} | {} | {} | {} | {} | {} |",
                     r.label(),

@@ -58,19 +58,24 @@ fn id_lc(c: &Case) -> String {
     c.id.to_ascii_lowercase()
 }
 
-/// Runs of a set of cases, flattened, each computation once: a run shared by several of the
-/// cases (the same job file, `shared_from`) is counted once, so that a statistic over the cases
-/// does not weigh it twice.
-fn runs_of<'v, 'a>(v: &Views<'v, 'a>, cases: &[&Case]) -> Vec<&'v RunView<'a>> {
+/// Runs, each computation once: a run shared by several cases (the same job file,
+/// `shared_from`) is counted once, so that a statistic over the cases does not weigh it twice.
+pub fn distinct<'v, 'a>(runs: impl IntoIterator<Item = &'v RunView<'a>>) -> Vec<&'v RunView<'a>>
+where
+    'a: 'v,
+{
     let mut seen = std::collections::BTreeSet::new();
-    cases
-        .iter()
-        .flat_map(|c| v.runs(&c.id).iter())
+    runs.into_iter()
         .filter(|r| {
             let origin = r.run.shared_from.as_deref().unwrap_or(&r.run.case);
             seen.insert((origin.to_string(), r.run.seed))
         })
         .collect()
+}
+
+/// Runs of a set of cases, flattened, each computation once ([`distinct`]).
+fn runs_of<'v, 'a>(v: &Views<'v, 'a>, cases: &[&Case]) -> Vec<&'v RunView<'a>> {
+    distinct(cases.iter().flat_map(|c| v.runs(&c.id).iter()))
 }
 
 fn good_count(runs: &[&RunView]) -> (usize, usize) {
@@ -514,14 +519,7 @@ fn group_check(
 }
 
 fn uses_law(r: &RunView) -> bool {
-    r.run
-        .spec
-        .problem
-        .ascent
-        .as_ref()
-        .and_then(|a| a.get("parameter_set"))
-        .and_then(|p| p.as_str())
-        .is_some_and(|p| p.contains("law"))
+    crate::report_fitness::set_and_mode(r.run).0.contains("law")
 }
 
 /// TVC helps feasibility (section 7.3): TVC-S1..S3 against Thr-S1..S4.

@@ -6,6 +6,7 @@
 //! instead of alpha) holds.
 
 use crate::report::{num, RunView, Views, F1_TOL};
+use crate::report_checks::distinct;
 use crate::reproduce::{StoredRun, StoredVerification};
 use std::fmt::Write as _;
 
@@ -21,17 +22,24 @@ pub fn quarter_step_change(v: &StoredVerification) -> f64 {
     let Some(q) = v.reflights.iter().find(|r| r.name == "quarter-step") else {
         return f64::NAN;
     };
-    STEP_QUANTITIES
-        .iter()
-        .filter_map(|n| v.quantities.iter().position(|k| k == n))
-        .map(|i| q.changes.get(i).copied().unwrap_or(f64::NAN))
-        .fold(0.0, |a, b| {
-            if b.is_finite() {
-                a.max(b)
-            } else {
-                f64::INFINITY
-            }
-        })
+    largest(
+        STEP_QUANTITIES
+            .iter()
+            .filter_map(|n| v.quantities.iter().position(|k| k == n))
+            .map(|i| q.changes.get(i).copied().unwrap_or(f64::NAN)),
+    )
+}
+
+/// The largest of relative changes (0 for none; infinite when one is not finite: a re-flight
+/// that lost a quantity counts as the largest change).
+pub fn largest(changes: impl IntoIterator<Item = f64>) -> f64 {
+    changes.into_iter().fold(0.0, |a, b| {
+        if b.is_finite() {
+            a.max(b)
+        } else {
+            f64::INFINITY
+        }
+    })
 }
 
 /// `parameter_set` and `propagation.guidance_mode` of a run's ascent problem (defaults as the
@@ -167,25 +175,16 @@ fn row(label: &str, set: &str, mode: &str, g: &GroupStats) -> String {
         g.step_within,
         g.step_checked,
         pct(g.step_max),
-        if g.mean_f3.is_finite() {
-            format!("{:.4}", g.mean_f3)
-        } else {
-            "–".into()
-        }
+        f3_cell(g.mean_f3)
     )
 }
 
-/// The runs of a group, each computation once: a run shared by two cases of the group (the same
-/// job, `shared_from`) counts once.
-fn once<'v, 'a>(runs: &[&'v RunView<'a>]) -> Vec<&'v RunView<'a>> {
-    let mut seen = std::collections::BTreeSet::new();
-    runs.iter()
-        .copied()
-        .filter(|r| {
-            let origin = r.run.shared_from.as_deref().unwrap_or(&r.run.case);
-            seen.insert((origin.to_string(), r.run.seed))
-        })
-        .collect()
+fn f3_cell(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.4}")
+    } else {
+        "–".into()
+    }
 }
 
 /// Is a run's set closed-loop (`gamma-*`, `gammadot-*`)?
@@ -258,9 +257,9 @@ pub fn section_fitness(v: &Views) -> String {
     }
     s.push('\n');
     s.push_str(&section_recommendation(
-        &once(&cl_cont),
-        &once(&cl_hold),
-        &once(&alpha),
+        &distinct(cl_cont),
+        &distinct(cl_hold),
+        &distinct(alpha),
     ));
     s
 }
@@ -309,11 +308,7 @@ fn section_recommendation(cont: &[&RunView], hold: &[&RunView], alpha: &[&RunVie
             g.step_within,
             g.step_checked,
             pct(g.step_max),
-            if g.mean_f3.is_finite() {
-                format!("{:.4}", g.mean_f3)
-            } else {
-                "–".into()
-            }
+            f3_cell(g.mean_f3)
         );
     }
     s.push('\n');
@@ -343,37 +338,30 @@ fn section_recommendation(cont: &[&RunView], hold: &[&RunView], alpha: &[&RunVie
             "alpha better"
         }
     };
+    let both = |f: &dyn Fn(&GroupStats) -> f64| (f(c), f(a));
     let measures = [
         (
             "more often feasible (share of runs with a feasible individual)",
-            share(c.with_feasible, c.runs),
-            share(a.with_feasible, a.runs),
+            both(&|g| share(g.with_feasible, g.runs)),
             false,
         ),
-        (
-            "good runs (share)",
-            share(c.good, c.runs),
-            share(a.good, a.runs),
-            false,
-        ),
+        ("good runs (share)", both(&|g| share(g.good, g.runs)), false),
         (
             "more robust (share of robust verdicts)",
-            share(c.robust, c.verified),
-            share(a.robust, a.verified),
+            both(&|g| share(g.robust, g.verified)),
             false,
         ),
         (
             "converged with the step (share of best individuals within 1 % at 1/4 step)",
-            share(c.step_within, c.step_checked),
-            share(a.step_within, a.step_checked),
+            both(&|g| share(g.step_within, g.step_checked)),
             false,
         ),
-        ("smoother (mean f[3])", c.mean_f3, a.mean_f3, true),
+        ("smoother (mean f[3])", both(&|g| g.mean_f3), true),
     ];
     let _ = writeln!(s, "The answer ({cl_name} against the alpha twins):\n");
     let mut better = 0;
     let mut measured = 0;
-    for (what, x, y, lower) in measures {
+    for (what, (x, y), lower) in measures {
         let verdict = cmp(x, y, lower);
         measured += usize::from(verdict != "not measured");
         better += usize::from(verdict == "closed loop better");
