@@ -649,6 +649,9 @@ impl<G: Guidance> Guidance for FixedFtvc<G> {
     fn continuous_states(&self) -> usize {
         self.inner.continuous_states()
     }
+    fn continuous_algebraic(&self) -> bool {
+        self.inner.continuous_algebraic()
+    }
     fn continuous_init(&mut self, input: &GuidanceInput<'_>, z: &mut [f64]) {
         self.inner.continuous_init(input, z)
     }

@@ -1107,18 +1107,23 @@ impl Simulator {
             Some(p) if same_alpha => (p.sin_a, p.cos_a),
             _ => cmd.alpha_rad.sin_cos(),
         };
-        let tr = self.vehicle.trim_sin_cos(
-            &TrimInput {
-                mach,
-                alpha_rad: cmd.alpha_rad,
-                q_pa: q,
-                thrust_n: thrust,
-                mass_kg: y.mass_kg,
-                tvc: cmd.tvc,
-            },
-            elevon_guess_deg,
-            (sin_a, cos_a),
-        );
+        let trim_input = TrimInput {
+            mach,
+            alpha_rad: cmd.alpha_rad,
+            q_pa: q,
+            thrust_n: thrust,
+            mass_kg: y.mass_kg,
+            tvc: cmd.tvc,
+        };
+        // Continuous mode follows the trim branch of the previous stage; hold mode keeps the
+        // root nearest 0 deg (its flights stay bit-identical).
+        let tr = if self.config.guidance_mode == GuidanceMode::Continuous {
+            self.vehicle
+                .trim_sin_cos_continued(&trim_input, elevon_guess_deg, (sin_a, cos_a))
+        } else {
+            self.vehicle
+                .trim_sin_cos(&trim_input, elevon_guess_deg, (sin_a, cos_a))
+        };
         let eps = match cmd.tvc {
             TvcMode::Off => 0.0,
             _ => tr.eps_t_rad,

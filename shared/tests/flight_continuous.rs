@@ -63,6 +63,72 @@ fn continuous_open_loop_schedule_converges_with_the_step() {
     }
 }
 
+/// The best individual of a gamma-law run flown in hold mode (examples/jobs/studies/
+/// acceleration-gamma-hold.toml, seed 3176319168, 500 generations; docs/results/v2/runs/
+/// CL-gamma-hold-3176319168, stored at commit 6f220e7).
+const GAMMA_LAW_BEST: [f64; 14] = [
+    0.21698088023858467,
+    0.9999467426325568,
+    0.8496301024077106,
+    0.999961952682656,
+    0.9999491955467235,
+    0.0018334349294153594,
+    0.999929418220687,
+    1.723945164742041e-08,
+    0.049628545881868005,
+    0.004249144047596061,
+    0.0005265329509474893,
+    0.4534907639270106,
+    0.19799456373537722,
+    0.0025338643814109404,
+];
+
+/// The problem of examples/jobs/acceleration-gamma.toml at step `dt`.
+fn gamma_law(dt: f64) -> AscentProblem {
+    let j = serde_json::json!({
+        "phase": "acceleration",
+        "parameter_set": "gamma-law",
+        "nodes": 8,
+        "constraints": { "q_max_pa": 95000.0, "qdot_max_w_m2": 8.0e6, "n_a_max_g": 1.0 },
+        "bounds": { "gamma_deg": [0.0, 30.0], "phi": [0.4, 1.0] },
+        "propagation": { "guidance_mode": "continuous", "integration_dt_s": dt, "guidance_dt_s": dt },
+    });
+    let c: AscentConfig = serde_json::from_value(j).expect("the job's ascent table");
+    AscentProblem::new(c).unwrap()
+}
+
+/// A closed-loop law flown continuously converges with the step. The gamma-alpha steering's
+/// inversion is algebraic in alpha; alpha is a controller state that follows it (lag 0.25 s) and
+/// the loop is solved at each stage. Before (the inversion from the previous stage's lift, one
+/// stage of lag), a gamma-law best individual's flight time was 1,751 s at 0.2 s, 1,599 s at
+/// 0.05 s and 1,587 s at 0.0125 s, a first-order error of 10 % that the optimiser had
+/// exploited; solving the loop without the alpha state did not converge either (several
+/// solutions near Mach 3). Reference: the same flight at a quarter of the step (issue #23:
+/// fuel, q_max, Qdot_max, final h within 1 %); flight time within 0.5 %.
+#[test]
+fn continuous_closed_loop_law_converges_with_the_step() {
+    let ev = |dt: f64| gamma_law(dt).evaluate(&GAMMA_LAW_BEST).unwrap();
+    let (a, b) = (ev(0.2), ev(0.05));
+    assert_eq!(a.stop_reason, StopReason::TargetVelocity);
+    assert_eq!(b.stop_reason, StopReason::TargetVelocity);
+    for (n, tol) in [
+        ("fuel_kg", 0.01),
+        ("max_q_pa", 0.01),
+        ("max_qdot_w_m2", 0.01),
+        ("h_f_m", 0.01),
+        ("t_f_s", 0.005),
+    ] {
+        let d = rel(raw(&a, n), raw(&b, n));
+        assert!(
+            d < tol,
+            "{n}: {} at 0.2 s vs {} at 0.05 s ({:.3} %)",
+            raw(&a, n),
+            raw(&b, n),
+            100.0 * d
+        );
+    }
+}
+
 /// The closed-loop reference flown continuously: converged in the step (fuel and final
 /// altitude within 0.01 % from 0.2 s to 0.05 s) and within 0.1 % of the hold-mode reference
 /// (MODEL.md: the closed-loop reference is insensitive to the step).

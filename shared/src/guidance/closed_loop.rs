@@ -56,6 +56,23 @@ impl Steering {
 /// Step of the lift-slope difference, deg.
 pub const CL_SLOPE_STEP_DEG: f64 = 0.1;
 
+/// Time constant of the angle of attack in continuous mode, s: alpha is a state that follows
+/// the steering's inversion alpha_c through d alpha / dt = (alpha_c - alpha) / tau.
+///
+/// Why: the inversion's alpha depends on the lift at alpha (with its trim), an algebraic loop.
+/// Taking the previous stage's lift lags it by a stage, a first-order error in the step that the
+/// optimiser exploited (issue #23: a gamma-law best individual's flight time moved 10 % from
+/// 0.2 to 0.025 s). Solving the loop at each stage is no better: near Mach 3 the trimmed lift
+/// is not monotone in alpha, the inversion has several solutions and the iteration picks one by
+/// its start, so alpha jumps by up to 2.8 deg between stages and the flight converges with no
+/// step. With alpha a state, alpha is continuous in time, the inversion is a Newton step from
+/// the state (the solution nearest it) and the trajectory is an ODE that converges with the
+/// step. Physically it is the attitude loop's bandwidth (1/tau = 4 rad/s), which the
+/// instantaneous inversion takes as infinite. The gamma loop (K_p 2 /s, K_i 1.8 /s^2) stays
+/// stable with the lag for tau < K_p / K_i = 1.1 s (Routh, tau s^3 + s^2 + K_p s + K_i).
+/// Hold mode keeps the thesis's per-step inversion.
+pub const ALPHA_LAG_S: f64 = 0.25;
+
 /// State of the closed-loop steering of one trajectory.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NodeSteering {
@@ -110,6 +127,13 @@ impl NodeSteering {
             self.integral_rad_s += e * u.dt_s;
         }
         K_GAMMA_P * e + K_GAMMA_I * self.integral_rad_s
+    }
+
+    /// Continuous mode: the command for alpha state `alpha_rad` (clamped to the steering range)
+    /// and d alpha / dt towards the inversion's `alpha_c_rad` ([`ALPHA_LAG_S`]).
+    pub fn alpha_lagged(&self, alpha_rad: f64, alpha_c_rad: f64) -> (f64, f64) {
+        let alpha = alpha_rad.clamp(self.alpha_min_rad, self.alpha_max_rad);
+        (alpha, (alpha_c_rad - alpha) / ALPHA_LAG_S)
     }
 
     /// Angle of attack for the commanded flight-path angle rate (one Newton step from the

@@ -546,6 +546,14 @@ pub trait Guidance {
     /// start state, never inside a step.
     fn continuous_step_start(&mut self, _input: &GuidanceInput<'_>, _z: &[f64]) {}
 
+    /// Whether the continuous command depends on the forces of the controls (lift, drag,
+    /// thrust, n_a of the input), so that the propagator solves the algebraic loop at each
+    /// stage by repeating command, trim and forces until the controls settle. Default: whether
+    /// the law [needs the forces](Self::needs_forces).
+    fn continuous_algebraic(&self) -> bool {
+        self.needs_forces()
+    }
+
     /// The command at this stage for controller states `z`; writes dz/dt into `dz` (zeroed by
     /// the caller). The result must depend only on `input`, `z` and the latches (caches that
     /// never change a result are allowed). Default: the stateless `command`.
@@ -703,9 +711,15 @@ impl Guidance for NodeGuidance {
         true
     }
 
-    /// `[int_q, int_qdot, int_na]` of the throttle law and the steering's gamma-error integral.
+    /// `[int_q, int_qdot, int_na]` of the throttle law, the steering's gamma-error integral and
+    /// (closed-loop sets) the angle of attack, which follows the steering's inversion through
+    /// the first-order lag [`ALPHA_LAG_S`](closed_loop::ALPHA_LAG_S).
     fn continuous_states(&self) -> usize {
-        4
+        5
+    }
+
+    fn continuous_init(&mut self, _input: &GuidanceInput<'_>, z: &mut [f64]) {
+        z[4] = self.steer.alpha0_rad;
     }
 
     fn command_continuous(
@@ -714,16 +728,24 @@ impl Guidance for NodeGuidance {
         z: &[f64],
         dz: &mut [f64],
     ) -> GuidanceCommand {
-        let (dz_law, dz_gamma) = dz.split_at_mut(3);
-        self.command_with(
+        let (dz_law, dz_steer) = dz.split_at_mut(3);
+        let mut cmd = self.command_with(
             input,
             |law, u| law.command_continuous(u, &z[..3], dz_law),
             |steer, u, gamma_c| {
                 let (rate, de) = steer.gamma_rate_command(u, gamma_c, z[3]);
-                dz_gamma[0] = de;
+                dz_steer[0] = de;
                 rate
             },
-        )
+        );
+        if self.set.steering != Steering::Alpha {
+            // cmd.alpha_rad is the inversion's alpha from the input's controls; the command is
+            // the alpha state, which follows it.
+            let (alpha, rate) = self.steer.alpha_lagged(z[4], cmd.alpha_rad);
+            dz_steer[1] = rate;
+            cmd.alpha_rad = alpha;
+        }
+        cmd
     }
 
     /// The throttle law reads the held thrust, drag and n_a only (Eq 4.36-4.40).

@@ -3,11 +3,20 @@
 //! filters) are integrated with the vehicle state by the same RK4 step. The integration step is
 //! `integration_dt_s` (the guidance step is not used); a sample is recorded per step.
 //!
-//! Algebraic loops: the law's input carries the forces of the controls evaluated at the
-//! previous stage (the provisional controls) at this stage's state; the command and its trim
-//! are then evaluated once. The lag is one stage, so the trajectory converges as the step
-//! shrinks (what the verification's half- and quarter-step re-flights measure); the throttle
-//! law's n_a loop is solved in closed form (`ThrottleLaw::command_continuous`).
+//! Algebraic loops: a law whose command or controller derivatives depend on the forces of the
+//! controls (the closed-loop steering's alpha inversion needs the lift at the current alpha,
+//! the throttle law's n_a needs the drag) is solved at each stage: the input carries the forces
+//! of the provisional controls (the previous stage's) at this stage's state, the command is
+//! trimmed and its forces evaluated, and this repeats from the new controls until they change by
+//! less than [`ALGEBRAIC_TOL`] (at most [`ALGEBRAIC_MAX_ITERATIONS`] evaluations). Taking the
+//! previous stage's forces once instead lags the loop by a stage, a first-order error in the
+//! step that an optimiser exploits (issue #23: a gamma-law best individual's flight time moved
+//! 10 % between steps of 0.2 and 0.025 s). The closed-loop node steering makes alpha a
+//! controller state ([`crate::guidance::closed_loop::ALPHA_LAG_S`]), so its command does not
+//! depend on the forces and the loop settles in two or three evaluations; the throttle law's
+//! n_a loop is linear in the thrust and solved in closed form within each evaluation
+//! (`ThrottleLaw::command_continuous`). The trim follows the elevon branch of the previous
+//! stage (`Vehicle::trim_sin_cos_continued`).
 //!
 //! Events, the runway, the time limit and the failure handling are those of the hold loop;
 //! an event is located by re-integrating the step (guidance included) with a fraction of it.
@@ -25,6 +34,21 @@ enum Hook {
     None,
     /// Start of an integration step: the latches (and lift-off from the runway).
     StepStart,
+}
+
+/// Largest number of command-trim-force evaluations per stage when the guidance law's command
+/// depends on the forces of the controls (`Guidance::continuous_algebraic`).
+pub const ALGEBRAIC_MAX_ITERATIONS: usize = 8;
+/// The algebraic loop has converged when the controls change by less than this between two
+/// evaluations: alpha and eps_T (rad), phi (dimensionless).
+pub const ALGEBRAIC_TOL: f64 = 1e-9;
+
+/// Whether the controls `held` (just commanded and trimmed) equal those the input was computed
+/// from, within [`ALGEBRAIC_TOL`].
+fn loop_converged(input: &GuidanceInput<'_>, held: &Held) -> bool {
+    (held.alpha_rad - input.alpha_rad).abs() <= ALGEBRAIC_TOL
+        && (held.eps_t_rad - input.eps_t_rad).abs() <= ALGEBRAIC_TOL
+        && (held.phi - input.phi).abs() <= ALGEBRAIC_TOL
 }
 
 /// One stage's result.
@@ -346,32 +370,59 @@ impl Simulator {
         if hook == Hook::StepStart {
             guidance.continuous_step_start(&input, &z[..nz]);
         }
-        let mut dz: Z = [0.0; MAX_CONTROLLER_STATES];
-        let cmd = guidance.command_continuous(&input, &z[..nz], &mut dz[..nz]);
-        if !cmd.is_finite() || dz.iter().any(|v| !v.is_finite()) {
-            return Err(format!(
-                "guidance command is not finite at t = {:.3} s: {cmd:?}",
-                y.t_s
-            ));
+        // The command, its trim and the forces, repeated with the forces of the new controls
+        // until the controls stop changing (the algebraic loop solved at this stage).
+        let mut input = input;
+        let mut dz: Z;
+        let mut eval;
+        let mut iterations = 0usize;
+        loop {
+            dz = [0.0; MAX_CONTROLLER_STATES];
+            let cmd = guidance.command_continuous(&input, &z[..nz], &mut dz[..nz]);
+            if !cmd.is_finite() || dz.iter().any(|v| !v.is_finite()) {
+                return Err(format!(
+                    "guidance command is not finite at t = {:.3} s: {cmd:?}",
+                    y.t_s
+                ));
+            }
+            let mut engine = (0.0, 0.0);
+            self.trim_at(y, &kin, (pre.mach, pre.q_pa), &cmd, held, true, &mut engine);
+            if !(held.elevon_deg.is_finite()
+                && held.eps_t_rad.is_finite()
+                && held.phi.is_finite()
+                && held.throttle_factor.is_finite())
+            {
+                return Err(format!("trim is not finite at t = {:.3} s", y.t_s));
+            }
+            eval = self.eval_at(
+                y,
+                kin,
+                (atm.density_kg_m3, atm.speed_of_sound_m_s),
+                held,
+                flags.on_ground,
+                Some(engine),
+                Some((pre.mach, pre.q_pa, pre.qdot_w_m2)),
+            );
+            iterations += 1;
+            if !guidance.continuous_algebraic()
+                || iterations >= ALGEBRAIC_MAX_ITERATIONS
+                || loop_converged(&input, held)
+            {
+                break;
+            }
+            input = self.stage_input(
+                y,
+                kin,
+                &atm,
+                &eval,
+                held,
+                flags.on_ground,
+                stop,
+                h,
+                guidance,
+                angles && hook == Hook::StepStart,
+            );
         }
-        let mut engine = (0.0, 0.0);
-        self.trim_at(y, &kin, (pre.mach, pre.q_pa), &cmd, held, true, &mut engine);
-        if !(held.elevon_deg.is_finite()
-            && held.eps_t_rad.is_finite()
-            && held.phi.is_finite()
-            && held.throttle_factor.is_finite())
-        {
-            return Err(format!("trim is not finite at t = {:.3} s", y.t_s));
-        }
-        let eval = self.eval_at(
-            y,
-            kin,
-            (atm.density_kg_m3, atm.speed_of_sound_m_s),
-            held,
-            flags.on_ground,
-            Some(engine),
-            Some((pre.mach, pre.q_pa, pre.qdot_w_m2)),
-        );
         Ok(Stage {
             eval,
             sph: input.sph,

@@ -208,6 +208,205 @@ fn solve_by_search(m: &MomentPoly, offset: f64, guess: f64) -> (f64, bool, Optio
     }
 }
 
+/// Elevon for a general moment polynomial, continued from `prev` (deg, finite): of all the
+/// roots in [-20, 20] deg, the one nearest to `prev` (the lower on ties); saturation as
+/// [`solve_by_search`] when there is none. The roots are isolated exactly, not by a scan: the
+/// moment is monotone between consecutive roots of its derivative ([`poly_roots_in`]), so each
+/// such interval with a sign change holds one root, refined by [`solve_bracketed_with`] from
+/// `prev`. (A 1-deg scan misses two roots in one cell: near Mach 3 that made the elevon of a
+/// continuously flown trajectory jump between -12 and -5 deg from one stage to the next.)
+/// Along a trajectory whose controls change continuously this follows one trim branch for as
+/// long as it exists; the root nearest 0 deg may jump between branches.
+fn solve_nearest(m: &MomentPoly, offset: f64, prev: f64) -> (f64, bool, Option<f64>) {
+    let f = |d: f64| m.eval(d) + offset;
+    if let Some(local) = solve_local(m, offset, prev) {
+        return local;
+    }
+    let mut dc = [0.0; ELEVON_POLY_DEGREE];
+    for (k, d) in dc.iter_mut().enumerate() {
+        *d = (k + 1) as f64 * m.c[k + 1];
+    }
+    let crit = poly_roots_in(&dc, -ELEVON_MAX_DEG, ELEVON_MAX_DEG);
+    let f_first = f(-ELEVON_MAX_DEG);
+    let (mut lo, mut f_lo) = (-ELEVON_MAX_DEG, f_first);
+    let mut best: Option<(f64, f64, Option<f64>)> = None; // (distance, root, residual)
+    let mut consider = |x: f64, fx: Option<f64>| {
+        let dist = (x - prev).abs();
+        if best.is_none_or(|(d, _, _)| dist < d) {
+            best = Some((dist, x, fx));
+        }
+    };
+    if f_lo == 0.0 {
+        consider(lo, Some(f_lo));
+    }
+    for &hi in crit
+        .as_slice()
+        .iter()
+        .chain(std::iter::once(&ELEVON_MAX_DEG))
+    {
+        if hi <= lo {
+            continue;
+        }
+        let f_hi = f(hi);
+        if f_hi == 0.0 {
+            consider(hi, Some(f_hi));
+        } else if f_lo != 0.0 && (f_lo < 0.0) != (f_hi < 0.0) {
+            let (x, fx) = solve_bracketed_with(m, offset, lo, hi, f_lo, f_hi, prev);
+            consider(x, fx);
+        }
+        (lo, f_lo) = (hi, f_hi);
+    }
+    match best {
+        Some((_, x, fx)) => (x, false, fx),
+        None => {
+            if f_first.abs() <= f_lo.abs() {
+                (-ELEVON_MAX_DEG, true, Some(f_first))
+            } else {
+                (ELEVON_MAX_DEG, true, Some(f_lo))
+            }
+        }
+    }
+}
+
+/// The fast path of [`solve_nearest`]: along a trajectory the previous elevon is next to the
+/// root. With the Taylor coefficients t_k of the moment at `prev` and the Newton step
+/// d = -t_0 / t_1, the root is the nearest one, and the only one in [prev - r, prev + r]
+/// (r = 2|d| + 1e-6 deg), when the moment is strictly monotone there (|t_1| exceeds the bound
+/// of the other terms of the derivative, sum k |t_k| r^(k-1)) and changes sign at its ends.
+/// None when that does not hold (near a fold of the trim, or a start far from a root): the
+/// caller isolates all roots.
+fn solve_local(m: &MomentPoly, offset: f64, prev: f64) -> Option<(f64, bool, Option<f64>)> {
+    // Taylor shift by repeated synthetic division: t = coefficients of f(prev + u) in u.
+    let mut t = m.c;
+    t[0] += offset;
+    let n = t.len();
+    for i in 0..n - 1 {
+        for k in (i..n - 1).rev() {
+            t[k] += prev * t[k + 1];
+        }
+    }
+    if t[1] == 0.0 || !t[1].is_finite() {
+        return None;
+    }
+    let r = 2.0 * (t[0] / t[1]).abs() + 1e-6;
+    let (lo, hi) = (prev - r, prev + r);
+    if lo < -ELEVON_MAX_DEG || hi > ELEVON_MAX_DEG {
+        return None;
+    }
+    let mut bound = 0.0;
+    let mut rk = 1.0;
+    for (k, tk) in t.iter().enumerate().skip(2) {
+        bound += k as f64 * tk.abs() * rk * r;
+        rk *= r;
+    }
+    if t[1].abs() <= bound {
+        return None;
+    }
+    let (f_lo, f_hi) = (m.eval(lo) + offset, m.eval(hi) + offset);
+    if f_lo == 0.0 || f_hi == 0.0 || (f_lo < 0.0) == (f_hi < 0.0) {
+        return None;
+    }
+    let (x, fx) = solve_bracketed_with(m, offset, lo, hi, f_lo, f_hi, prev);
+    Some((x, false, fx))
+}
+
+/// Real roots of a polynomial (coefficients ascending, degree < [`ELEVON_POLY_DEGREE`] + 1).
+#[derive(Clone, Copy, Debug, Default)]
+struct Roots {
+    r: [f64; ELEVON_POLY_DEGREE],
+    n: usize,
+}
+
+impl Roots {
+    fn push(&mut self, x: f64) {
+        if self.n < self.r.len() && (self.n == 0 || self.r[self.n - 1] != x) {
+            self.r[self.n] = x;
+            self.n += 1;
+        }
+    }
+    fn as_slice(&self) -> &[f64] {
+        &self.r[..self.n]
+    }
+}
+
+fn poly_eval(c: &[f64], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, ck| acc * x + ck)
+}
+
+/// The real roots of the polynomial `c` (ascending coefficients) in [a, b], increasing: the
+/// polynomial is monotone between consecutive roots of its derivative (found the same way), so
+/// each of those intervals holds at most one root, which a sign change brackets. Roots of even
+/// multiplicity (no sign change) are found only where they fall on an interval end.
+fn poly_roots_in(c: &[f64], a: f64, b: f64) -> Roots {
+    let mut out = Roots::default();
+    let mut deg = c.len().saturating_sub(1);
+    while deg > 0 && c[deg] == 0.0 {
+        deg -= 1;
+    }
+    if deg == 0 {
+        return out;
+    }
+    if deg == 1 {
+        let x = -c[0] / c[1];
+        if x >= a && x <= b {
+            out.push(x);
+        }
+        return out;
+    }
+    let mut dc = [0.0; ELEVON_POLY_DEGREE];
+    for k in 1..=deg {
+        dc[k - 1] = k as f64 * c[k];
+    }
+    let crit = poly_roots_in(&dc[..deg], a, b);
+    let (mut lo, mut f_lo) = (a, poly_eval(c, a));
+    if f_lo == 0.0 {
+        out.push(lo);
+    }
+    for &hi in crit.as_slice().iter().chain(std::iter::once(&b)) {
+        if hi <= lo {
+            continue;
+        }
+        let f_hi = poly_eval(c, hi);
+        if f_hi == 0.0 {
+            out.push(hi);
+        } else if f_lo != 0.0 && (f_lo < 0.0) != (f_hi < 0.0) {
+            out.push(monotone_root(&c[..=deg], &dc[..deg], lo, hi, f_lo));
+        }
+        (lo, f_lo) = (hi, f_hi);
+    }
+    out
+}
+
+/// The root of `c` in [a, b], where it is monotone and changes sign (`fa = c(a)`): Newton from
+/// the midpoint, bisection when a Newton step leaves the bracket, to a bracket of 1e-13 or an
+/// exact zero.
+fn monotone_root(c: &[f64], dc: &[f64], mut a: f64, mut b: f64, mut fa: f64) -> f64 {
+    let mut x = 0.5 * (a + b);
+    for _ in 0..200 {
+        let fx = poly_eval(c, x);
+        if fx == 0.0 {
+            return x;
+        }
+        if (fx < 0.0) == (fa < 0.0) {
+            a = x;
+            fa = fx;
+        } else {
+            b = x;
+        }
+        if b - a <= 1e-13 {
+            break;
+        }
+        let d = poly_eval(dc, x);
+        let newton = x - fx / d;
+        x = if d != 0.0 && newton > a && newton < b {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+    }
+    x
+}
+
 /// Root of `f` in [a, b] with f(a) f(b) <= 0: safeguarded Newton with bisection fallback,
 /// starting from `guess` when it lies strictly inside the bracket, else from the midpoint
 /// (0 deg for the full range).
@@ -302,7 +501,32 @@ impl Vehicle {
         &self,
         input: &TrimInput,
         elevon_guess_deg: f64,
+        sc: (f64, f64),
+    ) -> TrimResult {
+        self.trim_branch(input, elevon_guess_deg, sc, false)
+    }
+
+    /// [`Vehicle::trim_sin_cos`] continued from the previous elevon `elevon_prev_deg`: where
+    /// the moment has several roots, the one nearest the previous deflection (not the one
+    /// nearest 0 deg), so that the trim follows its branch along a trajectory (continuous
+    /// guidance mode; NaN: as `trim_sin_cos`).
+    #[inline]
+    pub(crate) fn trim_sin_cos_continued(
+        &self,
+        input: &TrimInput,
+        elevon_prev_deg: f64,
+        sc: (f64, f64),
+    ) -> TrimResult {
+        self.trim_branch(input, elevon_prev_deg, sc, elevon_prev_deg.is_finite())
+    }
+
+    #[inline]
+    fn trim_branch(
+        &self,
+        input: &TrimInput,
+        elevon_guess_deg: f64,
         (sin_a, cos_a): (f64, f64),
+        continued: bool,
     ) -> TrimResult {
         let alpha = if input.alpha_rad.is_finite() {
             input.alpha_rad
@@ -377,6 +601,8 @@ impl Vehicle {
         let offset = m_tvc / qsc;
         let (elevon, saturated_elevon, f_elevon) = if moment.is_monotone_on_limits() {
             solve_monotone(&moment, offset, elevon_guess_deg)
+        } else if continued {
+            solve_nearest(&moment, offset, elevon_guess_deg)
         } else {
             solve_by_search(&moment, offset, elevon_guess_deg)
         };
@@ -443,5 +669,76 @@ mod tests {
             mono > 0 && general > 0,
             "{mono} monotone, {general} general"
         );
+    }
+
+    /// The root isolation finds every simple real root, also two in one 1-deg cell, which the
+    /// scan misses: (d - 1.2)(d - 1.5)(d + 3)(d - 7)(d + 15), roots to 1e-12 deg (reference:
+    /// the factors).
+    #[test]
+    fn root_isolation_finds_close_roots() {
+        let roots = [-15.0, -3.0, 1.2, 1.5, 7.0];
+        let mut c = [0.0; ELEVON_POLY_DEGREE + 1];
+        c[0] = 1.0;
+        for (deg, r) in roots.iter().enumerate() {
+            // multiply by (d - r)
+            for k in (0..=deg + 1).rev() {
+                let lower = if k > 0 { c[k - 1] } else { 0.0 };
+                c[k] = lower - r * c[k];
+            }
+        }
+        let found = poly_roots_in(&c, -ELEVON_MAX_DEG, ELEVON_MAX_DEG);
+        assert_eq!(found.as_slice().len(), 5, "{:?}", found.as_slice());
+        for (x, r) in found.as_slice().iter().zip(roots) {
+            assert!((x - r).abs() < 1e-12, "{x} vs {r}");
+        }
+        // Two of them inside one cell: the scan for the root nearest 0 deg finds the other one.
+        let m = MomentPoly { c };
+        let (scan, _, _) = solve_by_search(&m, 0.0, f64::NAN);
+        assert!((scan - (-3.0)).abs() < 1e-9, "{scan}");
+        // Continued from 1.6 deg: the root at 1.5 deg; from 1.3 deg: the root at 1.2 deg.
+        for (prev, want) in [
+            (1.6, 1.5),
+            (1.3, 1.2),
+            (5.0, 7.0),
+            (-9.5, -15.0),
+            (-8.5, -3.0),
+        ] {
+            let (d, sat, fx) = solve_nearest(&m, 0.0, prev);
+            assert!(!sat);
+            assert!((d - want).abs() < 1e-9, "from {prev}: {d}, want {want}");
+            assert!(fx.is_none_or(|f| f.abs() <= TRIM_TOL) && m.eval(d).abs() <= 1e-9);
+        }
+        // No root in the limits: saturation at the end with the smaller |moment|.
+        let (d, sat, _) = solve_nearest(&m, 1e12, 0.0);
+        assert!(sat && d.abs() == ELEVON_MAX_DEG);
+    }
+
+    /// Over the flight envelope, the continued trim from a start at the root nearest 0 deg
+    /// returns that root (the branch is kept), and from any start it returns a root of the
+    /// moment whenever the scan finds one (1e-6 deg).
+    #[test]
+    fn continued_trim_keeps_the_branch() {
+        let v = Vehicle::wcc(AeroOptions::default());
+        for i in 0..200 {
+            let mach = 0.3 + 23.7 * (i as f64 / 200.0);
+            for alpha_deg in [0.0, 3.0, 6.0, 9.0, 12.0] {
+                for offset in [-0.02, -0.005, 0.0, 0.005, 0.02] {
+                    let poly = v.aero.elevon_poly(mach, alpha_deg);
+                    let a = f64::to_radians(alpha_deg);
+                    let m = MomentPoly::new(&poly, 3.5 / C_REF_M, a.cos(), a.sin());
+                    let (d0, s0, _) = solve_by_search(&m, offset, f64::NAN);
+                    let (d1, s1, _) = solve_nearest(&m, offset, d0);
+                    assert_eq!(s0, s1, "M {mach} a {alpha_deg} o {offset}");
+                    assert!((d1 - d0).abs() < 1e-6, "M {mach}: {d1} vs {d0}");
+                    for prev in [-20.0, -7.0, 4.0, 20.0] {
+                        let (d, s, _) = solve_nearest(&m, offset, prev);
+                        assert_eq!(s, s0);
+                        if !s {
+                            assert!((m.eval(d) + offset).abs() <= 1e-10, "M {mach} from {prev}");
+                        }
+                    }
+                }
+            }
+        }
     }
 }
