@@ -663,6 +663,34 @@ fn section_header(ctx: &Ctx, meta: &ReportMeta, stored: &[StoredRun]) -> String 
             ""
         }
     );
+    // Continuous-mode flight model revisions: never mixed silently either.
+    let continuous = stored
+        .iter()
+        .filter(|r| crate::reproduce::flies_continuous(&r.spec))
+        .count();
+    let stale = stored
+        .iter()
+        .filter(|r| r.stale_continuous_revision().is_some())
+        .count();
+    if continuous > 0 {
+        let _ = writeln!(
+            s,
+            "- Continuous guidance mode: {continuous} runs; this build's continuous flight model \
+             is revision {}{}",
+            ascent_shared::propagation::CONTINUOUS_REVISION,
+            if stale > 0 {
+                format!(
+                    ". **{stale} of them were computed with an older revision and predate a change \
+                     that affects their results** (revision 2: the algebraic loop solved at each \
+                     stage, the closed-loop alpha a lagged state, the trim continued along its \
+                     branch); their stored objectives are those of their revision, while the \
+                     trajectories re-flown for the figures and final states are this build's"
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
     // Times and loads of computations (a shared copy repeats its source's).
     let stored: Vec<&StoredRun> = stored.iter().filter(|r| r.shared_from.is_none()).collect();
     let _ = writeln!(s, "- Command: `{}`", meta.command);
@@ -1692,6 +1720,7 @@ mod tests {
         StoredRun {
             format: crate::reproduce::STORE_FORMAT,
             fitness_version: ascent_shared::objectives::FITNESS_VERSION,
+            continuous_revision: None,
             verification: vec![],
             case: case.into(),
             seed,

@@ -51,12 +51,7 @@ pub fn set_and_mode(run: &StoredRun) -> (String, String) {
         .and_then(|v| v.as_str())
         .unwrap_or("alpha-phi")
         .to_string();
-    let mode = a
-        .and_then(|a| a.get("propagation"))
-        .and_then(|p| p.get("guidance_mode"))
-        .and_then(|v| v.as_str())
-        .unwrap_or("hold")
-        .to_string();
+    let mode = crate::reproduce::guidance_mode(&run.spec).to_string();
     (set, mode)
 }
 

@@ -500,6 +500,23 @@ fn fitness_v1() -> u32 {
     1
 }
 
+/// The guidance mode of a job's ascent problem (`propagation.guidance_mode`; `hold` when unset
+/// or not an ascent problem).
+pub fn guidance_mode(spec: &JobSpec) -> &str {
+    spec.problem
+        .ascent
+        .as_ref()
+        .and_then(|a| a.get("propagation"))
+        .and_then(|p| p.get("guidance_mode"))
+        .and_then(|v| v.as_str())
+        .unwrap_or("hold")
+}
+
+/// Whether a job flies its trajectories in continuous guidance mode.
+pub fn flies_continuous(spec: &JobSpec) -> bool {
+    guidance_mode(spec).eq_ignore_ascii_case("continuous")
+}
+
 /// A stored job result (`DIR/runs/<case>-<seed>/result.json`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StoredRun {
@@ -508,6 +525,10 @@ pub struct StoredRun {
     /// before the field existed are version 1).
     #[serde(default = "fitness_v1")]
     pub fitness_version: u32,
+    /// [`ascent_shared::propagation::CONTINUOUS_REVISION`] of a continuous-mode job's run
+    /// (absent for hold mode; a continuous run stored before the field existed is revision 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuous_revision: Option<u32>,
     pub case: String,
     pub seed: u64,
     pub spec_hash: String,
@@ -599,6 +620,23 @@ impl StoredRun {
         self.state == "succeeded"
     }
 
+    /// Whether the run was computed by this build's model: the current fitness version and, for
+    /// a continuous-mode job, the current continuous revision.
+    pub fn is_current(&self) -> bool {
+        self.fitness_version == ascent_shared::objectives::FITNESS_VERSION
+            && self.stale_continuous_revision().is_none()
+    }
+
+    /// The older continuous revision of a continuous-mode run (1 when unrecorded), or None.
+    pub fn stale_continuous_revision(&self) -> Option<u32> {
+        let current = ascent_shared::propagation::CONTINUOUS_REVISION;
+        match (flies_continuous(&self.spec), self.continuous_revision) {
+            (false, _) => None,
+            (true, Some(r)) if r == current => None,
+            (true, r) => Some(r.unwrap_or(1)),
+        }
+    }
+
     /// True when the run's local machine was busy with other work: a run on the local
     /// coordinator whose 1-minute load at start or end exceeded its workers + 0.5 (the workers
     /// alone load the machine by about their number). Its wall time then measures the load too.
@@ -652,6 +690,8 @@ impl StoredRun {
         StoredRun {
             format: STORE_FORMAT,
             fitness_version: ascent_shared::objectives::FITNESS_VERSION,
+            continuous_revision: flies_continuous(&job.spec)
+                .then_some(ascent_shared::propagation::CONTINUOUS_REVISION),
             case: job.case.clone(),
             seed: job.seed,
             spec_hash: job.hash.clone(),
@@ -797,6 +837,10 @@ pub enum Plan {
     /// A succeeded result of the same spec is stored, computed with an older fitness version
     /// (the objectives or `feasible` meant something else): run again.
     Stale { fitness_version: u32 },
+    /// A succeeded continuous-mode result of the same spec is stored, computed with an older
+    /// revision of the continuous flight model ([`ascent_shared::propagation::CONTINUOUS_REVISION`]):
+    /// run again.
+    StaleContinuous { revision: u32 },
 }
 
 /// Decides whether `job` must run, from what is stored under `out`.
@@ -810,6 +854,9 @@ pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
         Some(r) if r.fitness_version != ascent_shared::objectives::FITNESS_VERSION => Plan::Stale {
             fitness_version: r.fitness_version,
         },
+        Some(r) if r.stale_continuous_revision().is_some() => Plan::StaleContinuous {
+            revision: r.stale_continuous_revision().unwrap_or(1),
+        },
         Some(_) => Plan::Reuse,
     })
 }
@@ -821,7 +868,7 @@ pub fn find_shared<'a>(stored: &'a [StoredRun], job: &PlannedJob) -> Option<&'a 
         r.case != job.case
             && r.seed == job.seed
             && r.succeeded()
-            && r.fitness_version == ascent_shared::objectives::FITNESS_VERSION
+            && r.is_current()
             && compute_hash(&r.spec).is_ok_and(|h| h == job.compute_hash)
     })
 }
@@ -1493,6 +1540,30 @@ generations = 500
         v.as_object_mut().unwrap().remove("fitness_version");
         std::fs::write(&path, v.to_string()).unwrap();
         assert_eq!(read_stored(&path).unwrap().unwrap().fitness_version, 1);
+        // A continuous-mode run records the continuous revision; one of an older revision (or
+        // stored before the field existed) is stale, a hold-mode run never is.
+        let mut cont = job.clone();
+        cont.spec.problem.ascent = Some(
+            serde_json::from_str(
+                r#"{"phase": "acceleration", "propagation": {"guidance_mode": "continuous"}}"#,
+            )
+            .unwrap(),
+        );
+        assert!(flies_continuous(&cont.spec) && !flies_continuous(&job.spec));
+        let mut c = stored_for(&cont, pb::JobState::Succeeded);
+        write_stored(&out, &c).unwrap();
+        assert_eq!(plan_for(&out, &cont).unwrap(), Plan::Reuse);
+        c.continuous_revision = None;
+        write_stored(&out, &c).unwrap();
+        assert_eq!(
+            plan_for(&out, &cont).unwrap(),
+            Plan::StaleContinuous { revision: 1 }
+        );
+        c.continuous_revision = Some(ascent_shared::propagation::CONTINUOUS_REVISION);
+        assert!(c.is_current());
+        let mut h = stored_for(&job, pb::JobState::Succeeded);
+        h.continuous_revision = None;
+        assert!(h.is_current());
         write_stored(&out, &stored).unwrap();
         // The stored form keeps only the KEPT_RAW names present, NaN as null and back.
         let back = read_stored(&path).unwrap().unwrap();

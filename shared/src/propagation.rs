@@ -50,6 +50,16 @@ pub struct PhaseParseError(pub String);
 /// Target altitude of the pull-up and the mission (ISS altitude, thesis Table 7.16), m.
 pub const ORBIT_ALT_M: f64 = 408_000.0;
 
+/// Revision of the continuous guidance mode's flight model (a stored run of a continuous-mode
+/// job records the revision it was computed with; an older one is stale). Hold mode has none:
+/// its flights are those of fitness version 1.
+/// - 1: the algebraic loop lagged by one stage (the input carried the previous stage's forces),
+///   the closed-loop alpha inverted instantaneously, the trim's root nearest 0 deg.
+/// - 2: the loop solved at each stage, the closed-loop alpha a state lagged by
+///   [`crate::guidance::closed_loop::ALPHA_LAG_S`], the trim continued from the previous
+///   stage's elevon (issue #23).
+pub const CONTINUOUS_REVISION: u32 = 2;
+
 impl Phase {
     pub const ALL: [Phase; 4] = [
         Phase::TakeOff,
