@@ -219,10 +219,11 @@ impl RunDir {
         let dir = Self::open(root.join(id));
         let r = (|| -> std::io::Result<()> {
             std::fs::create_dir_all(&dir.path)?;
-            let toml = toml::to_string_pretty(spec).map_err(std::io::Error::other)?;
-            std::fs::write(dir.path.join("spec.toml"), toml)?;
+            // spec.json first: a restart resumes the job from it.
             let json = serde_json::to_string_pretty(spec).map_err(std::io::Error::other)?;
-            std::fs::write(dir.path.join("spec.json"), json)
+            std::fs::write(dir.path.join("spec.json"), json)?;
+            let toml = toml::to_string_pretty(spec).map_err(std::io::Error::other)?;
+            std::fs::write(dir.path.join("spec.toml"), toml)
         })();
         let warning = r.err().and_then(|e| dir.note("spec", e.to_string()));
         (dir, warning)

@@ -26,6 +26,43 @@ fn err(field: impl Into<String>, message: impl Into<String>) -> SpecError {
     }
 }
 
+/// Serde form of a job seed: an integer up to 2^63 - 1 (what TOML can hold), a decimal string
+/// above it (`seed = "9223372036854775809"`); either is read. Seeds that fit keep the integer
+/// form, so their spec files and spec hashes are unchanged.
+pub mod seed_repr {
+    use serde::{de, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(seed: &u64, s: S) -> Result<S::Ok, S::Error> {
+        if *seed <= i64::MAX as u64 {
+            s.serialize_u64(*seed)
+        } else {
+            s.serialize_str(&seed.to_string())
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        struct V;
+        impl de::Visitor<'_> for V {
+            type Value = u64;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a seed: an integer in [0, 2^64) or a decimal string of one")
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
+                Ok(v)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
+                u64::try_from(v).map_err(|_| E::custom(format!("seed {v} is negative")))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<u64, E> {
+                v.trim()
+                    .parse::<u64>()
+                    .map_err(|_| E::custom(format!("seed \"{v}\" is not an integer in [0, 2^64)")))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// A whole job.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -33,8 +70,10 @@ pub struct JobSpec {
     /// Free-form name (shown by `ascent list`).
     #[serde(default)]
     pub name: String,
-    /// Seed of every random choice of the job; island seeds derive from it.
-    #[serde(default)]
+    /// Seed of every random choice of the job; island seeds derive from it. Any u64: TOML
+    /// integers stop at 2^63 - 1, so a larger seed is written (and may be given) as a decimal
+    /// string ([`seed_repr`]).
+    #[serde(default, with = "seed_repr")]
     pub seed: u64,
     /// Hypervolume reference point for the final stage's objectives; empty = automatic.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -1048,6 +1087,30 @@ mod tests {
             "#,
         )
         .unwrap()
+    }
+
+    /// Any u64 seed survives the spec files (issue #27: a seed >= 2^63 made spec.toml fail, and
+    /// the job vanished on restart): TOML and JSON round trips at 2^63 - 1, 2^63 + 1 and
+    /// 2^64 - 1; a seed that fits stays an integer (spec files and hashes unchanged); a
+    /// negative or non-numeric seed is refused with a message naming it.
+    #[test]
+    fn any_u64_seed_round_trips_through_the_spec_files() {
+        for seed in [0, 7, i64::MAX as u64, (1u64 << 63) + 1, u64::MAX] {
+            let mut s = zdt1_spec();
+            s.seed = seed;
+            let t = toml::to_string_pretty(&s).unwrap();
+            assert_eq!(from_toml(&t).unwrap(), s, "{t}");
+            let j = serde_json::to_string(&s).unwrap();
+            assert_eq!(serde_json::from_str::<JobSpec>(&j).unwrap(), s);
+            let v = serde_json::to_value(&s).unwrap();
+            assert_eq!(v["seed"].is_u64(), seed <= i64::MAX as u64, "{v}");
+        }
+        let base = toml::to_string_pretty(&zdt1_spec()).unwrap();
+        for (seed, want) in [("-1", "negative"), ("\"x12\"", "not an integer")] {
+            let t = base.replace("seed = 7", &format!("seed = {seed}"));
+            let e = from_toml(&t).unwrap_err().to_string();
+            assert!(e.contains(want) && e.contains("seed"), "{seed}: {e}");
+        }
     }
 
     #[test]

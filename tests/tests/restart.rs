@@ -376,6 +376,18 @@ async fn killed_coordinator_resumes_sync_ring_bit_for_bit() {
     assert_ring3_shrink(&r);
 }
 
+/// A seed above 2^63 - 1 (valid uint64 on the wire, beyond TOML's integers): the job's spec
+/// files are written (the seed as a decimal string in spec.toml), so after a kill -9 the job is
+/// still there and resumes bit for bit (issue #27: it used to vanish, NOT_FOUND after the
+/// restart, its checkpoint orphaned).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn seed_above_2_pow_63_survives_a_killed_coordinator() {
+    let mut spec = ring3(80);
+    spec.seed = (1u64 << 63) + 1;
+    let r = kill_resume_compare(spec, 30).await;
+    assert_ring3_shrink(&r);
+}
+
 /// Killed after the shrink (generation 40): the record comes back from the checkpoint.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killed_after_the_shrink_resumes_with_its_record() {
