@@ -531,6 +531,33 @@ async fn unknown_job_id() {
         check(c.watch_job(id()).await.expect_err("watch_job"));
         check(c.get_result(id()).await.expect_err("get_result"));
         check(c.cancel_job(id()).await.expect_err("cancel_job"));
+        // An id of 1 MB (past the ~8 KB a status trailer can carry): NOT_FOUND, with the id
+        // cut to its first 64 bytes and its length (issue #27: it came back as
+        // RESOURCE_EXHAUSTED, and a 30 MB id as a 26 MB trailer).
+        let big = || pb::JobId {
+            job_id: "z".repeat(1 << 20),
+        };
+        let check_big = |st: tonic::Status| {
+            assert_eq!(
+                st.code(),
+                Code::NotFound,
+                "{}",
+                &st.message()[..200.min(st.message().len())]
+            );
+            assert!(
+                st.message().len() < 160 && st.message().contains("... (1048576 bytes)"),
+                "{}",
+                st.message()
+            );
+        };
+        check_big(c.get_job(big()).await.expect_err("get_job"));
+        check_big(c.watch_job(big()).await.expect_err("watch_job"));
+        check_big(c.get_result(big()).await.expect_err("get_result"));
+        check_big(c.cancel_job(big()).await.expect_err("cancel_job"));
+        println!(
+            "job_id of 1 MB: NotFound: {}",
+            c.get_job(big()).await.unwrap_err().message()
+        );
     })
     .await
 }
