@@ -685,62 +685,9 @@ impl JobSpec {
                 ));
             }
         }
-        let max_dim = limits.max_dimension;
-        if let Some(b) = &self.problem.benchmark {
-            if b.dim > max_dim {
-                return Err(err(
-                    "problem.benchmark.dim",
-                    format!("must be <= {max_dim} (--max-dimension), got {}", b.dim),
-                ));
-            }
-            if b.n_obj > max_dim {
-                return Err(err(
-                    "problem.benchmark.n_obj",
-                    format!("must be <= {max_dim} (--max-dimension), got {}", b.n_obj),
-                ));
-            }
-        }
-        if let Some(a) = &self.problem.ascent {
-            let mut stack: Vec<(String, &serde_json::Value)> = a
-                .iter()
-                .map(|(k, v)| (format!("problem.ascent.{k}"), v))
-                .collect();
-            while let Some((path, v)) = stack.pop() {
-                match v {
-                    serde_json::Value::Object(m) => {
-                        stack.extend(m.iter().map(|(k, v)| (format!("{path}.{k}"), v)))
-                    }
-                    serde_json::Value::Array(xs) => stack.extend(
-                        xs.iter()
-                            .enumerate()
-                            .map(|(i, v)| (format!("{path}[{i}]"), v)),
-                    ),
-                    serde_json::Value::Number(n)
-                        if path.ends_with(".nodes")
-                            && n.as_f64().is_some_and(|n| n > f64::from(max_dim)) =>
-                    {
-                        return Err(err(
-                            path,
-                            format!("must be <= {max_dim} (--max-dimension), got {n}"),
-                        ));
-                    }
-                    _ => {}
-                }
-            }
-        }
-        if let Some(b) = &self.problem.bounds {
-            for (name, v) in [("lower", &b.lower), ("upper", &b.upper)] {
-                if v.len() > max_dim as usize {
-                    return Err(err(
-                        format!("problem.bounds.{name}"),
-                        format!(
-                            "has {} entries, must be <= {max_dim} (--max-dimension)",
-                            v.len()
-                        ),
-                    ));
-                }
-            }
-        }
+        self.problem
+            .check_dimension(limits.max_dimension)
+            .map_err(|(field, message)| err(field, message))?;
         Ok(())
     }
 }

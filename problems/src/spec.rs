@@ -44,6 +44,66 @@ pub struct BenchmarkSpec {
 pub type AscentSpec = BTreeMap<String, serde_json::Value>;
 
 impl ProblemSpec {
+    /// Refuses a problem larger than `max_dim` (`--max-dimension` of the coordinator and of
+    /// the worker) before anything of its size is allocated: the benchmark's dimension and
+    /// number of objectives, an ascent problem's `nodes`, and the bounds' lengths. The error is
+    /// (field path, message).
+    pub fn check_dimension(&self, max_dim: u32) -> Result<(), (String, String)> {
+        let too_big = |field: String, got: String| {
+            Err((
+                field,
+                format!("must be <= {max_dim} (--max-dimension), got {got}"),
+            ))
+        };
+        if let Some(b) = &self.benchmark {
+            if b.dim > max_dim {
+                return too_big("problem.benchmark.dim".into(), b.dim.to_string());
+            }
+            if b.n_obj > max_dim {
+                return too_big("problem.benchmark.n_obj".into(), b.n_obj.to_string());
+            }
+        }
+        if let Some(a) = &self.ascent {
+            let mut stack: Vec<(String, &serde_json::Value)> = a
+                .iter()
+                .map(|(k, v)| (format!("problem.ascent.{k}"), v))
+                .collect();
+            while let Some((path, v)) = stack.pop() {
+                match v {
+                    serde_json::Value::Object(m) => {
+                        stack.extend(m.iter().map(|(k, v)| (format!("{path}.{k}"), v)))
+                    }
+                    serde_json::Value::Array(xs) => stack.extend(
+                        xs.iter()
+                            .enumerate()
+                            .map(|(i, v)| (format!("{path}[{i}]"), v)),
+                    ),
+                    serde_json::Value::Number(n)
+                        if path.ends_with(".nodes")
+                            && n.as_f64().is_some_and(|n| n > f64::from(max_dim)) =>
+                    {
+                        return too_big(path, n.to_string());
+                    }
+                    _ => {}
+                }
+            }
+        }
+        if let Some(b) = &self.bounds {
+            for (name, v) in [("lower", &b.lower), ("upper", &b.upper)] {
+                if v.len() > max_dim as usize {
+                    return Err((
+                        format!("problem.bounds.{name}"),
+                        format!(
+                            "has {} entries, must be <= {max_dim} (--max-dimension)",
+                            v.len()
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     pub fn to_pb(&self) -> pb::ProblemSpec {
         let kind = if let Some(b) = &self.benchmark {
             Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {

@@ -623,3 +623,60 @@ async fn service_keeps_serving_after_every_refusal() {
     })
     .await
 }
+
+/// The worker applies a dimension cap of its own (issue #27 item 2: ZDT1 of dimension 10^8 made
+/// a worker take 2.35 GB, dimension 2^32 - 1 aborted it). A real worker process, called
+/// directly: absurd dimensions, objective counts and vector lengths get INVALID_ARGUMENT naming
+/// the field, before anything of that size is allocated; then a valid batch is served.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
+    bounded(async {
+        let w = start_worker(None, 1);
+        let ch = tonic::transport::Endpoint::from_shared(w.url())
+            .unwrap()
+            .connect()
+            .await
+            .expect("connect worker");
+        let mut c = pb::evaluator_client::EvaluatorClient::new(ch);
+        let zdt1 = |dim: u32, n_obj: u32| pb::ProblemSpec {
+            kind: Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
+                name: "zdt1".into(),
+                dim,
+                n_obj,
+            })),
+            bounds: None,
+        };
+        let req = |p: pb::ProblemSpec, n: usize| pb::EvaluateBatchRequest {
+            problem: Some(p),
+            xs: vec![pb::Vector {
+                values: vec![0.5; n],
+            }],
+            tag: "e2e".into(),
+        };
+        for (r, field) in [
+            (req(zdt1(100_000_000, 0), 30), "problem.benchmark.dim"),
+            (req(zdt1(u32::MAX, 0), 30), "problem.benchmark.dim"),
+            (req(zdt1(0, u32::MAX), 30), "problem.benchmark.n_obj"),
+            (req(zdt1(0, 0), 20_000), "xs[0]"),
+        ] {
+            let st = c.evaluate_batch(r).await.expect_err("refused");
+            assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+            assert!(
+                st.message().starts_with(field) && st.message().contains("--max-dimension"),
+                "{st:?}"
+            );
+            println!("worker: InvalidArgument: {}", st.message());
+        }
+        let ok = c
+            .evaluate_batch(req(zdt1(0, 0), 30))
+            .await
+            .expect("a valid batch after the refusals")
+            .into_inner();
+        assert_eq!(ok.results.len(), 1);
+        assert!(matches!(
+            ok.results[0].outcome,
+            Some(pb::evaluation::Outcome::Raw(_))
+        ));
+    })
+    .await
+}

@@ -62,6 +62,11 @@ struct Args {
     /// Private key of --tls-client-cert (PEM).
     #[arg(long, value_name = "PATH", requires = "tls_client_cert")]
     tls_client_key: Option<PathBuf>,
+    /// Largest problem dimension (benchmark dim and objectives, ascent nodes, bounds, each
+    /// decision vector) the worker evaluates; larger requests get INVALID_ARGUMENT naming the
+    /// field, before anything of that size is allocated. The coordinator's default is the same.
+    #[arg(long, default_value_t = 10_000, env = "ASCENT_WORKER_MAX_DIMENSION")]
+    max_dimension: u32,
     /// Largest gRPC message, decoded or encoded (bytes); larger requests get OUT_OF_RANGE.
     #[arg(long, default_value_t = ascent_proto::MAX_MESSAGE_BYTES, env = "ASCENT_WORKER_MAX_MESSAGE_BYTES")]
     max_message_bytes: usize,
@@ -89,6 +94,8 @@ type Cache = Mutex<HashMap<Vec<u8>, Arc<dyn RawProblem>>>;
 struct EvaluatorService {
     threads: usize,
     cache: Cache,
+    /// `--max-dimension`.
+    max_dimension: u32,
 }
 
 impl EvaluatorService {
@@ -104,6 +111,8 @@ impl EvaluatorService {
         }
         let spec =
             ProblemSpec::try_from(spec).map_err(|e| Status::invalid_argument(e.to_string()))?;
+        spec.check_dimension(self.max_dimension)
+            .map_err(|(field, message)| Status::invalid_argument(format!("{field}: {message}")))?;
         let p = build_problem(&spec).map_err(|e| Status::invalid_argument(e.to_string()))?;
         let mut c = self.cache.lock().unwrap_or_else(|p| p.into_inner());
         if c.len() >= 64 {
@@ -168,6 +177,17 @@ impl Evaluator for EvaluatorService {
             return Ok(Response::new(pb::EvaluateBatchResponse::default()));
         }
         let problem = problem.ok_or_else(|| Status::invalid_argument("problem: is missing"))?;
+        if let Some((i, v)) = xs
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.values.len() > self.max_dimension as usize)
+        {
+            return Err(Status::invalid_argument(format!(
+                "xs[{i}]: has {} values, must be <= {} (--max-dimension)",
+                v.values.len(),
+                self.max_dimension
+            )));
+        }
         let p = self.problem(problem)?;
         let xs: Vec<Vec<f64>> = xs.into_iter().map(|v| v.values).collect();
         faults::before_batch(&xs);
@@ -369,6 +389,7 @@ async fn main() -> anyhow::Result<()> {
     let service = EvaluatorService {
         threads,
         cache: Mutex::new(HashMap::new()),
+        max_dimension: args.max_dimension,
     };
     let (health, health_service) = tonic_health::server::health_reporter();
     health
@@ -486,6 +507,7 @@ mod tests {
         let s = EvaluatorService {
             threads: 1,
             cache: Mutex::new(HashMap::new()),
+            max_dimension: 10_000,
         };
         let spec = ProblemSpec {
             benchmark: Some(BenchmarkSpec {
