@@ -16,6 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     tonic_prost_build::configure()
         .btree_map(".")
+        .codec_path("crate::codec::AscentCodec")
         .build_client(true)
         .build_server(true)
         .compile_fds(fds)?;

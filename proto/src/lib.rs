@@ -11,6 +11,8 @@ pub mod v1 {
 
 pub use v1 as pb;
 
+pub mod codec;
+
 /// Encoded `FileDescriptorSet` of `ascent.v1`, for tonic-reflection.
 pub const FILE_DESCRIPTOR_SET: &[u8] = tonic::include_file_descriptor_set!("ascent_v1_descriptor");
 

@@ -680,3 +680,115 @@ async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
     })
     .await
 }
+
+/// Raw request bytes for the undecodable-request test: encodes a `Vec<u8>` as is.
+#[derive(Clone, Default)]
+struct RawCodec;
+
+struct RawEncoder;
+struct RawDecoder;
+
+impl tonic::codec::Encoder for RawEncoder {
+    type Item = Vec<u8>;
+    type Error = tonic::Status;
+    fn encode(
+        &mut self,
+        item: Vec<u8>,
+        buf: &mut tonic::codec::EncodeBuf<'_>,
+    ) -> Result<(), tonic::Status> {
+        use prost::bytes::BufMut;
+        buf.put_slice(&item);
+        Ok(())
+    }
+}
+
+impl tonic::codec::Decoder for RawDecoder {
+    type Item = Vec<u8>;
+    type Error = tonic::Status;
+    fn decode(
+        &mut self,
+        buf: &mut tonic::codec::DecodeBuf<'_>,
+    ) -> Result<Option<Vec<u8>>, tonic::Status> {
+        use prost::bytes::Buf;
+        let mut v = vec![0; buf.remaining()];
+        buf.copy_to_slice(&mut v);
+        Ok(Some(v))
+    }
+}
+
+impl tonic::codec::Codec for RawCodec {
+    type Encode = Vec<u8>;
+    type Decode = Vec<u8>;
+    type Encoder = RawEncoder;
+    type Decoder = RawDecoder;
+    fn encoder(&mut self) -> RawEncoder {
+        RawEncoder
+    }
+    fn decoder(&mut self) -> RawDecoder {
+        RawDecoder
+    }
+}
+
+/// Sends `bytes` as the request message of `path` (a full gRPC method path) to `url`.
+async fn raw_call(url: &str, path: &'static str, bytes: Vec<u8>) -> tonic::Status {
+    let ch = tonic::transport::Endpoint::from_shared(url.to_string())
+        .unwrap()
+        .connect()
+        .await
+        .expect("connect");
+    let mut grpc = tonic::client::Grpc::new(ch);
+    grpc.ready().await.expect("ready");
+    let path = tonic::codegen::http::uri::PathAndQuery::from_static(path);
+    grpc.unary(tonic::Request::new(bytes), path, RawCodec)
+        .await
+        .expect_err("undecodable request refused")
+}
+
+/// Undecodable requests (garbage bytes, invalid UTF-8 in a string field, the wrong wire type)
+/// get INVALID_ARGUMENT whose message starts with the field path, from the coordinator and
+/// from a worker (issue #27 item 4: they got INTERNAL); both keep serving.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn undecodable_requests_are_invalid_arguments_naming_the_field() {
+    use prost::Message;
+    bounded(async {
+        let cluster = Cluster::start(1, 1, &[]).await;
+        let url = cluster.coordinator.url();
+        let named = pb::SubmitJobRequest {
+            spec: Some(pb::JobSpec {
+                name: "AAAA".into(),
+                ..Default::default()
+            }),
+            client_job_id: String::new(),
+        }
+        .encode_to_vec();
+        let i = named.windows(4).position(|w| w == b"AAAA").unwrap();
+        let mut not_utf8 = named.clone();
+        not_utf8[i..i + 4].copy_from_slice(&[0xff, 0xfe, 0xff, 0xfe]);
+        let submit = "/ascent.v1.Coordinator/SubmitJob";
+        for (bytes, start) in [
+            (vec![0xff; 16], "request: "),
+            (not_utf8, "spec.name: invalid string value"),
+            (vec![0x08, 0x01], "spec: invalid wire type"),
+        ] {
+            let st = raw_call(&url, submit, bytes).await;
+            assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+            assert!(st.message().starts_with(start), "{st:?}");
+            println!("coordinator: InvalidArgument: {}", st.message());
+        }
+        let worker = start_worker(None, 1);
+        let st = raw_call(
+            &worker.url(),
+            "/ascent.v1.Evaluator/EvaluateBatch",
+            vec![0x0a, 0x01, 0x0a, 0x03],
+        )
+        .await;
+        assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+        assert!(st.message().starts_with("problem"), "{st:?}");
+        println!("worker: InvalidArgument: {}", st.message());
+        // Both keep serving: a valid job runs to completion on the cluster.
+        let mut c = cluster.client().await;
+        let (r, _) = run_job(&mut c, &valid(), |_| {}).await;
+        assert_eq!(r.state, pb::JobState::Succeeded as i32, "{}", r.message);
+    })
+    .await
+}
