@@ -76,6 +76,7 @@ async fn main() -> anyhow::Result<()> {
         client: auth::load_token(args.client_token_file.as_deref(), "ASCENT_CLIENT_TOKEN")?,
         worker: auth::load_token(args.worker_token_file.as_deref(), "ASCENT_WORKER_TOKEN")?,
     };
+    tokens.check_roles().map_err(anyhow::Error::msg)?;
     let authenticated = (tokens.client.is_some() && tokens.worker.is_some()) || args.tls.mutual();
     auth::check_bind(
         args.listen,

@@ -190,6 +190,35 @@ impl Tokens {
         self.client.is_some() || self.worker.is_some()
     }
 
+    /// The coordinator's token roles must stay apart (issue #27 item 6). The same token for
+    /// both roles is refused: a worker could then submit and cancel jobs, and a client
+    /// deregister every worker. One token without the other is refused too: the other role's
+    /// calls would be open to any process that reaches the coordinator (RegisterWorker and
+    /// DeregisterWorker with only the client token). Neither token is allowed on loopback
+    /// ([`check_bind`]).
+    pub fn check_roles(&self) -> Result<(), String> {
+        match (&self.client, &self.worker) {
+            (Some(c), Some(w)) if c.digest == w.digest => Err(
+                "the client token and the worker token are the same: a worker could submit and \
+                 cancel jobs and a client deregister workers; give each role its own token"
+                    .into(),
+            ),
+            (Some(_), None) => Err(
+                "only the client token is set: RegisterWorker, RenewLease and DeregisterWorker \
+                 would be open to any process that reaches the coordinator; set the worker token \
+                 too (--worker-token-file, or ASCENT_WORKER_TOKEN[_FILE])"
+                    .into(),
+            ),
+            (None, Some(_)) => Err(
+                "only the worker token is set: SubmitJob, CancelJob and the other client calls \
+                 would be open to any process that reaches the coordinator; set the client token \
+                 too (--client-token-file, or ASCENT_CLIENT_TOKEN[_FILE])"
+                    .into(),
+            ),
+            _ => Ok(()),
+        }
+    }
+
     fn token(&self, role: Role) -> Option<&Token> {
         match role {
             Role::Public => None,
@@ -362,6 +391,33 @@ mod tests {
 
     const CLIENT: &str = "client-token-0123456789abcdef";
     const WORKER: &str = "worker-token-0123456789abcdef";
+
+    /// Token roles stay apart: one token for both roles, or one role's token alone, is
+    /// refused naming the problem; two tokens or none are accepted.
+    #[test]
+    fn token_roles_stay_apart() {
+        let t = |v: &str| Some(Token::new(v, "test").expect("token"));
+        assert!(tokens().check_roles().is_ok());
+        assert!(Tokens::default().check_roles().is_ok());
+        let same = Tokens {
+            client: t(CLIENT),
+            worker: t(&format!("{CLIENT}\n")),
+        };
+        assert!(same.check_roles().unwrap_err().contains("are the same"));
+        let client_only = Tokens {
+            client: t(CLIENT),
+            worker: None,
+        };
+        assert!(client_only
+            .check_roles()
+            .unwrap_err()
+            .contains("DeregisterWorker"));
+        let worker_only = Tokens {
+            client: None,
+            worker: t(WORKER),
+        };
+        assert!(worker_only.check_roles().unwrap_err().contains("SubmitJob"));
+    }
 
     fn tokens() -> Tokens {
         Tokens {

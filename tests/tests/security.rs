@@ -307,6 +307,52 @@ fn non_loopback_bind_without_auth_is_refused() {
     assert!(co.addr.starts_with("0.0.0.0:"), "{}", co.addr);
 }
 
+/// Token roles stay apart (issue #27 item 6). One token file for both roles stops the
+/// coordinator at start, naming the problem; so does the client token alone, even on loopback,
+/// where RegisterWorker and DeregisterWorker would otherwise be open to any local process.
+#[test]
+fn token_roles_must_stay_apart() {
+    let dir = Dir::new("sec-roles");
+    let runs = dir.s("runs");
+    let one = dir
+        .file("one", &format!("{CLIENT_TOKEN}\n"))
+        .display()
+        .to_string();
+    let (code, _, err) = run_to_exit(
+        "ascent-coordinator",
+        &[
+            "--listen",
+            "127.0.0.1:0",
+            "--run-dir",
+            &runs,
+            "--client-token-file",
+            &one,
+            "--worker-token-file",
+            &one,
+        ],
+        &[],
+    );
+    assert!(code.is_some_and(|c| c != 0), "exit {code:?}: {err}");
+    assert!(err.contains("are the same"), "{err}");
+    let (code, _, err) = run_to_exit(
+        "ascent-coordinator",
+        &[
+            "--listen",
+            "127.0.0.1:0",
+            "--run-dir",
+            &runs,
+            "--client-token-file",
+            &one,
+        ],
+        &[],
+    );
+    assert!(code.is_some_and(|c| c != 0), "exit {code:?}: {err}");
+    assert!(
+        err.contains("only the client token") && err.contains("DeregisterWorker"),
+        "{err}"
+    );
+}
+
 #[test]
 fn tokens_are_never_accepted_as_a_command_line_value() {
     for (name, args) in [
