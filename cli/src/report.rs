@@ -682,8 +682,8 @@ fn section_header(ctx: &Ctx, meta: &ReportMeta, stored: &[StoredRun]) -> String 
                 format!(
                     ". **{stale} of them were computed with an older revision and predate a change \
                      that affects their results** (revision 2: the algebraic loop solved at each \
-                     stage, the closed-loop alpha a lagged state, the trim continued along its \
-                     branch); their stored objectives are those of their revision, while the \
+                     stage, the closed-loop alpha a state lagged by 0.25 s, the trim continued \
+                     along its branch; revision 3: the lag 0.5 s); their stored objectives are those of their revision, while the \
                      trajectories re-flown for the figures and final states are this build's"
                 )
             } else {

@@ -57,8 +57,9 @@ pub const ORBIT_ALT_M: f64 = 408_000.0;
 ///   the closed-loop alpha inverted instantaneously, the trim's root nearest 0 deg.
 /// - 2: the loop solved at each stage, the closed-loop alpha a state lagged by
 ///   [`crate::guidance::closed_loop::ALPHA_LAG_S`], the trim continued from the previous
-///   stage's elevon (issue #23).
-pub const CONTINUOUS_REVISION: u32 = 2;
+///   stage's elevon (issue #23), the lag 0.25 s.
+/// - 3: the lag 0.5 s (a 0.2 s step did not resolve 0.25 s).
+pub const CONTINUOUS_REVISION: u32 = 3;
 
 impl Phase {
     pub const ALL: [Phase; 4] = [

@@ -98,7 +98,7 @@ fn gamma_law(dt: f64) -> AscentProblem {
 }
 
 /// A closed-loop law flown continuously converges with the step. The gamma-alpha steering's
-/// inversion is algebraic in alpha; alpha is a controller state that follows it (lag 0.25 s) and
+/// inversion is algebraic in alpha; alpha is a controller state that follows it (lag 0.5 s) and
 /// the loop is solved at each stage. Before (the inversion from the previous stage's lift, one
 /// stage of lag), a gamma-law best individual's flight time was 1,751 s at 0.2 s, 1,599 s at
 /// 0.05 s and 1,587 s at 0.0125 s, a first-order error of 10 % that the optimiser had

@@ -67,11 +67,15 @@ pub const CL_SLOPE_STEP_DEG: f64 = 0.1;
 /// its start, so alpha jumps by up to 2.8 deg between stages and the flight converges with no
 /// step. With alpha a state, alpha is continuous in time, the inversion is a Newton step from
 /// the state (the solution nearest it) and the trajectory is an ODE that converges with the
-/// step. Physically it is the attitude loop's bandwidth (1/tau = 4 rad/s), which the
+/// step. Physically it is the attitude loop's bandwidth (1/tau = 2 rad/s), which the
 /// instantaneous inversion takes as infinite. The gamma loop (K_p 2 /s, K_i 1.8 /s^2) stays
-/// stable with the lag for tau < K_p / K_i = 1.1 s (Routh, tau s^3 + s^2 + K_p s + K_i).
+/// stable with the lag for tau < K_p / K_i = 1.1 s (Routh, tau s^3 + s^2 + K_p s + K_i); at
+/// 1 s the flights diverge. Why 0.5 s and not 0.25 s (continuous revision 2): the 0.2 s RK4
+/// step must resolve the lag. With 0.25 s the best individual of a 500-generation gamma-law
+/// run moved its final altitude by 4.9 % at a quarter of the step; with 0.5 s the same vector
+/// moves it by 1.3 %, and vectors optimised under other models by 0.09-0.46 %.
 /// Hold mode keeps the thesis's per-step inversion.
-pub const ALPHA_LAG_S: f64 = 0.25;
+pub const ALPHA_LAG_S: f64 = 0.5;
 
 /// State of the closed-loop steering of one trajectory.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
