@@ -30,6 +30,13 @@ pub struct Limits {
     /// Largest gRPC message, decoded or encoded (bytes); larger requests get OUT_OF_RANGE.
     #[arg(long, default_value_t = ascent_proto::MAX_MESSAGE_BYTES, env = "ASCENT_MAX_MESSAGE_BYTES")]
     pub max_message_bytes: usize,
+    /// Largest request the coordinator's service decodes (bytes; at most --max-message-bytes);
+    /// larger requests get OUT_OF_RANGE before their body is read. Its requests are job specs
+    /// and worker registrations, a few KB to a few hundred KB (bounds of 10,000 dimensions are
+    /// 160 KB); large messages (results, batches) are the ones it sends and receives as a
+    /// client. A refused 59 MB SubmitJob used to raise its RSS to 1.9 GB (issue #27 item 3).
+    #[arg(long, default_value_t = MAX_REQUEST_BYTES, env = "ASCENT_MAX_REQUEST_BYTES")]
+    pub max_request_bytes: usize,
     /// Deadline of a unary request (s).
     #[arg(long, default_value_t = 30.0, env = "ASCENT_REQUEST_TIMEOUT_S")]
     pub request_timeout_s: f64,
@@ -41,7 +48,16 @@ pub struct Limits {
     pub max_concurrent_streams: u32,
 }
 
+/// Default of `--max-request-bytes`: 8 MiB.
+pub const MAX_REQUEST_BYTES: usize = 8 << 20;
+
 impl Limits {
+    /// The decoding limit of the coordinator's own service: the smaller of
+    /// `--max-request-bytes` and `--max-message-bytes`.
+    pub fn request_limit(&self) -> usize {
+        self.max_request_bytes.min(self.max_message_bytes)
+    }
+
     /// The transport limits of the coordinator's gRPC server.
     pub fn transport(&self) -> Result<ascent_net::Transport, ascent_net::TransportError> {
         ascent_net::Transport::new(
@@ -63,6 +79,7 @@ impl Default for Limits {
             max_dimension: 10_000,
             max_concurrent_jobs: 32,
             max_message_bytes: ascent_proto::MAX_MESSAGE_BYTES,
+            max_request_bytes: MAX_REQUEST_BYTES,
             request_timeout_s: 30.0,
             concurrency_per_connection: 256,
             max_concurrent_streams: 1024,

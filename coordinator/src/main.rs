@@ -138,7 +138,7 @@ async fn main() -> anyhow::Result<()> {
     let n = transport.max_message_bytes;
     let routes = routes.add_service(
         CoordinatorServer::new(CoordinatorService::new(manager))
-            .max_decoding_message_size(n)
+            .max_decoding_message_size(args.limits.request_limit())
             .max_encoding_message_size(n),
     );
     serve(

@@ -66,10 +66,11 @@ impl CoordinatorService {
             .count()
     }
 
-    /// The tonic server with explicit message limits.
+    /// The tonic server with explicit message limits (the default `--max-request-bytes` for
+    /// decoding, `ascent_proto::MAX_MESSAGE_BYTES` for encoding).
     pub fn into_server(self) -> CoordinatorServer<Self> {
         CoordinatorServer::new(self)
-            .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
+            .max_decoding_message_size(crate::limits::MAX_REQUEST_BYTES)
             .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
     }
 }

@@ -191,6 +191,11 @@ fn ascent_to_pb(a: &AscentSpec) -> pb::AscentProblem {
     }
 }
 
+/// Largest `problem.ascent.config_json` accepted, bytes. A real configuration is a few KB. The
+/// text is refused before it is parsed: a JSON value tree takes many times its text, and a
+/// refused 59 MB string used to raise the coordinator's RSS to 1.9 GB (issue #27 item 3).
+pub const MAX_CONFIG_JSON_BYTES: usize = 1 << 20;
+
 fn ascent_from_pb(a: pb::AscentProblem) -> Result<AscentSpec, SpecError> {
     let pb::AscentProblem {
         phase,
@@ -199,6 +204,15 @@ fn ascent_from_pb(a: pb::AscentProblem) -> Result<AscentSpec, SpecError> {
         constraints,
         config_json,
     } = a;
+    if config_json.len() > MAX_CONFIG_JSON_BYTES {
+        return Err(err(
+            "problem.ascent.config_json",
+            format!(
+                "has {} bytes, must be <= {MAX_CONFIG_JSON_BYTES}",
+                config_json.len()
+            ),
+        ));
+    }
     let mut t: AscentSpec = if config_json.trim().is_empty() {
         BTreeMap::new()
     } else {

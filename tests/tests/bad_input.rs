@@ -792,3 +792,76 @@ async fn undecodable_requests_are_invalid_arguments_naming_the_field() {
     })
     .await
 }
+
+/// Resident set size of process `pid`, bytes (Linux /proc).
+fn rss_bytes(pid: u32) -> u64 {
+    let s = std::fs::read_to_string(format!("/proc/{pid}/status")).expect("proc status");
+    s.lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        .expect("VmRSS")
+        * 1024
+}
+
+/// Refused large requests cost bounded memory (issue #27 item 3: SubmitJob with a 29-59 MB
+/// config_json raised the coordinator's RSS to 0.4-1.9 GB, most of it kept). Requests over
+/// --max-request-bytes (8 MiB) get OUT_OF_RANGE before their body is read; a config_json over
+/// 1 MiB within that gets INVALID_ARGUMENT naming the field, before it is parsed. Measured: the
+/// coordinator's RSS before and after 3 x 40 MB and 3 x 6 MB refused submissions; bound 128 MB.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn refused_large_requests_cost_bounded_memory() {
+    bounded(async {
+        let cluster = Cluster::start(0, 1, &[]).await;
+        let pid = cluster.coordinator.child.id();
+        let mut c = cluster.client().await;
+        let before = rss_bytes(pid);
+        let with_config = |n: usize| {
+            let mut spec = pb::JobSpec::from(&valid());
+            spec.problem = Some(pb::ProblemSpec {
+                kind: Some(pb::problem_spec::Kind::Ascent(pb::AscentProblem {
+                    phase: "acceleration".into(),
+                    config_json: format!("{{\"x\": [{}0]}}", "0,".repeat(n / 2)),
+                    ..Default::default()
+                })),
+                bounds: None,
+            });
+            pb::SubmitJobRequest {
+                spec: Some(spec),
+                client_job_id: String::new(),
+            }
+        };
+        for _ in 0..3 {
+            let st = c
+                .submit_job(with_config(40 << 20))
+                .await
+                .expect_err("refused");
+            assert_eq!(st.code(), Code::OutOfRange, "{}", st.message());
+            let st = c
+                .submit_job(with_config(6 << 20))
+                .await
+                .expect_err("refused");
+            assert_eq!(st.code(), Code::InvalidArgument, "{}", st.message());
+            assert!(
+                st.message()
+                    .starts_with("problem.ascent.config_json: has 629")
+                    && st.message().contains("must be <= 1048576"),
+                "{}",
+                st.message()
+            );
+        }
+        let after = rss_bytes(pid);
+        println!(
+            "coordinator RSS: {:.1} MiB before, {:.1} MiB after 3 x 40 MB (OUT_OF_RANGE) and \
+             3 x 6 MB (INVALID_ARGUMENT) refused submissions",
+            before as f64 / 1048576.0,
+            after as f64 / 1048576.0
+        );
+        assert!(
+            after < before + (128 << 20),
+            "RSS grew from {before} to {after} bytes"
+        );
+        // It keeps serving.
+        assert!(c.list_jobs(pb::ListJobsRequest::default()).await.is_ok());
+    })
+    .await
+}
