@@ -22,6 +22,9 @@ use tokio::sync::{broadcast, watch};
 /// algorithms can rank it last).
 pub const FAILED_RAW_VALUE: f64 = 1.0e20;
 
+/// File of a job's run directory holding the client's idempotency key.
+pub const CLIENT_JOB_ID_FILE: &str = "client_job_id";
+
 /// Everything known about a job; shared by the loop and the RPC handlers.
 pub struct Job {
     pub id: String,
@@ -191,11 +194,31 @@ impl JobManager {
 
     /// Validates and starts a job; returns its id.
     pub fn submit(self: &Arc<Self>, spec: JobSpec) -> Result<String, Error> {
+        self.submit_as(spec, "")
+    }
+
+    /// [`submit`](Self::submit) with the client's idempotency key, stored in the job's run
+    /// directory (`client_job_id`) with its spec, so that a restarted coordinator still knows
+    /// it ([`client_job_ids`](Self::client_job_ids)).
+    pub fn submit_as(
+        self: &Arc<Self>,
+        spec: JobSpec,
+        client_job_id: &str,
+    ) -> Result<String, Error> {
         let valid = spec
             .validate_with(&self.opts.limits)
             .map_err(Error::InvalidSpec)?;
         let id = self.new_id();
-        let (rundir, warning) = RunDir::create(&self.opts.run_dir, &id, &spec);
+        let (rundir, mut warning) = RunDir::create(&self.opts.run_dir, &id, &spec);
+        if !client_job_id.is_empty() {
+            if let Err(e) = std::fs::write(rundir.path().join(CLIENT_JOB_ID_FILE), client_job_id) {
+                let w = rundir.note(
+                    "client_job_id",
+                    format!("{e}: a resubmission after a restart will not find this job"),
+                );
+                warning = warning.or(w);
+            }
+        }
         let (job, cancel_rx) = self.insert_job(&id, spec, pb::JobState::Queued);
         tracing::info!(job = %id, name = %job.spec.name, dir = %rundir.path().display(), "job submitted");
         self.spawn_job(job, valid, rundir, cancel_rx, Start::Fresh(warning));
@@ -239,6 +262,23 @@ impl JobManager {
         tokio::spawn(async move {
             run_job(job, valid, pool, dopts, rundir, cancel_rx, start).await;
         });
+    }
+
+    /// The client job ids of the jobs loaded from the run directory or submitted with one:
+    /// (client_job_id, job id), read from each job's `client_job_id` file.
+    pub fn client_job_ids(&self) -> Vec<(String, String)> {
+        let mut out: Vec<(String, String)> = self
+            .jobs()
+            .keys()
+            .filter_map(|id| {
+                let path = self.opts.run_dir.join(id).join(CLIENT_JOB_ID_FILE);
+                let key = std::fs::read_to_string(path).ok()?;
+                let key = key.trim();
+                (!key.is_empty()).then(|| (key.to_string(), id.clone()))
+            })
+            .collect();
+        out.sort();
+        out
     }
 
     /// Loads the jobs of the run directory (call once at startup, inside the tokio runtime,

@@ -243,7 +243,7 @@ impl RunDir {
 
     /// Records a failed write of `what`; returns the report message the first time `what`
     /// fails (logged as an error), `None` after (logged at debug level).
-    fn note(&self, what: &'static str, err: String) -> Option<String> {
+    pub(crate) fn note(&self, what: &'static str, err: String) -> Option<String> {
         let mut f = self.failures.lock().unwrap_or_else(|p| p.into_inner());
         let e = f.entry(what).or_insert((0, err.clone()));
         e.0 += 1;

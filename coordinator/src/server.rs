@@ -26,8 +26,8 @@ pub struct CoordinatorService {
     manager: Arc<JobManager>,
     /// `client_job_id` -> job, for idempotent submission. The lock also makes the quota check
     /// and the submission one step, so that concurrent submissions cannot overshoot the quota.
-    /// In memory: a restarted coordinator forgets the client ids (its jobs resume under their
-    /// job ids).
+    /// Each key is also stored in its job's run directory, and a restarted coordinator reads
+    /// them back ([`JobManager::client_job_ids`]).
     submissions: Mutex<HashMap<String, ClientJob>>,
 }
 
@@ -50,10 +50,29 @@ pub fn check_client_job_id(id: &str) -> Result<(), Status> {
 }
 
 impl CoordinatorService {
+    /// The service over `manager`, with the client job ids of the jobs it has loaded.
     pub fn new(manager: Arc<JobManager>) -> Self {
+        let mut submissions = HashMap::new();
+        for (key, job_id) in manager.client_job_ids() {
+            let Ok(job) = manager.get(&job_id) else {
+                continue;
+            };
+            match serde_json::to_vec(&job.spec) {
+                Ok(canonical_spec) => {
+                    submissions.insert(
+                        key,
+                        ClientJob {
+                            canonical_spec,
+                            job_id,
+                        },
+                    );
+                }
+                Err(e) => tracing::error!(job = %job_id, "client_job_id not restored: {e}"),
+            }
+        }
         Self {
             manager,
-            submissions: Mutex::new(HashMap::new()),
+            submissions: Mutex::new(submissions),
         }
     }
 
@@ -126,7 +145,7 @@ impl Coordinator for CoordinatorService {
                  (--max-concurrent-jobs); wait for one to finish or cancel one"
             )));
         }
-        let job_id = self.manager.submit(spec)?;
+        let job_id = self.manager.submit_as(spec, &client_job_id)?;
         if !client_job_id.is_empty() {
             submissions.insert(
                 client_job_id,

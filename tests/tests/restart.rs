@@ -388,6 +388,55 @@ async fn seed_above_2_pow_63_survives_a_killed_coordinator() {
     assert_ring3_shrink(&r);
 }
 
+/// `client_job_id` deduplicates across a restart (issue #27 item 7: it was kept in memory
+/// only, so a resubmission after a restart created a duplicate job). A job submitted with a
+/// key, the coordinator killed (-9) mid-job and restarted: the same key and spec give the same
+/// job id (one job listed), which resumes and finishes; the same key with another spec gets
+/// ALREADY_EXISTS naming the job.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn client_job_id_deduplicates_across_a_restart() {
+    let mut s = Setup::start(1).await;
+    let mut c = s.client().await;
+    let spec = ring3(80);
+    let req = |spec: &JobSpec| pb::SubmitJobRequest {
+        spec: Some(pb::JobSpec::from(spec)),
+        client_job_id: "nightly-7".into(),
+    };
+    let id = c
+        .submit_job(req(&spec))
+        .await
+        .expect("submit")
+        .into_inner()
+        .job_id;
+    watch_until(&mut c, &id, |e| e.generation >= 5).await;
+    s.kill_and_restart().await;
+    let mut c = s.client().await;
+    let again = c
+        .submit_job(req(&spec))
+        .await
+        .expect("resubmit")
+        .into_inner()
+        .job_id;
+    assert_eq!(
+        again, id,
+        "the same key and spec after a restart: the same job"
+    );
+    let jobs = c
+        .list_jobs(pb::ListJobsRequest {})
+        .await
+        .expect("list")
+        .into_inner()
+        .jobs;
+    assert_eq!(jobs.len(), 1, "{jobs:?}");
+    let other = ring3(81);
+    let st = c.submit_job(req(&other)).await.expect_err("another spec");
+    assert_eq!(st.code(), tonic::Code::AlreadyExists, "{st:?}");
+    assert!(st.message().contains(&id), "{st:?}");
+    watch_until(&mut c, &id, |_| false).await;
+    let r = result(&mut c, &id).await;
+    assert_eq!(r.state, pb::JobState::Succeeded as i32, "{}", r.message);
+}
+
 /// Killed after the shrink (generation 40): the record comes back from the checkpoint.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killed_after_the_shrink_resumes_with_its_record() {
