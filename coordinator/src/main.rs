@@ -53,6 +53,14 @@ struct Args {
     /// CA certificate (PEM) that verifies workers reached at https:// URLs.
     #[arg(long, value_name = "PATH")]
     worker_tls_ca: Option<PathBuf>,
+    /// Client certificate (PEM) the coordinator presents to https:// workers that require one
+    /// (workers started with --tls-client-ca: mutual TLS); needs --worker-tls-key and
+    /// --worker-tls-ca.
+    #[arg(long, value_name = "PATH", requires = "worker_tls_key")]
+    worker_tls_cert: Option<PathBuf>,
+    /// Private key (PEM) of --worker-tls-cert.
+    #[arg(long, value_name = "PATH", requires = "worker_tls_cert")]
+    worker_tls_key: Option<PathBuf>,
     #[command(flatten)]
     limits: ascent_coordinator::limits::Limits,
 }
@@ -89,7 +97,11 @@ async fn main() -> anyhow::Result<()> {
     let tls = args.tls.config()?;
     let outbound = Outbound {
         token: tokens.worker.clone(),
-        tls: client_tls(args.worker_tls_ca.as_deref(), None, None)?,
+        tls: client_tls(
+            args.worker_tls_ca.as_deref(),
+            args.worker_tls_cert.as_deref(),
+            args.worker_tls_key.as_deref(),
+        )?,
     };
     std::fs::create_dir_all(&args.run_dir)?;
     let pool = WorkerPool::with_outbound(outbound);

@@ -566,6 +566,71 @@ async fn mutual_tls_refuses_a_client_without_a_certificate() {
         .expect("a client with a certificate is served");
 }
 
+/// Coordinator-to-worker mutual TLS (issue #27 item 7: the coordinator presented no client
+/// certificate, so a worker that requires one refused it). A worker serving TLS with
+/// `--tls-client-ca`, reached as a static https:// worker: with `--worker-tls-cert` and
+/// `--worker-tls-key` the coordinator is admitted and a job runs to completion; without them
+/// the same worker stays unhealthy.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn coordinator_presents_a_client_certificate_to_mutual_tls_workers() {
+    let dir = Dir::new("sec-wmtls");
+    let p = pki();
+    let [ca, cert, key, ccert, ckey] = write_pki(&dir, &p);
+    let (worker, _) = Proc::spawn_with(
+        "ascent-worker",
+        &strings(&[
+            "--listen",
+            "127.0.0.1:0",
+            "--threads",
+            "1",
+            "--tls-cert",
+            &cert,
+            "--tls-key",
+            &key,
+            "--tls-client-ca",
+            &ca,
+        ]),
+        &[],
+        1,
+    );
+    let url = format!("https://{}", worker.addr);
+    // Without a client certificate: the worker refuses the coordinator's calls.
+    let plain = Dir::new("sec-wmtls-no");
+    let (co_no, _) = coordinator(&plain, &["--worker", &url, "--worker-tls-ca", &ca], &[], 1);
+    let mut c = connect_auth(&co_no.url(), &ClientAuth::default()).await;
+    tokio::time::sleep(Duration::from_secs(3)).await;
+    let ws = c
+        .list_workers(pb::ListWorkersRequest {})
+        .await
+        .expect("list workers")
+        .into_inner()
+        .workers;
+    assert!(
+        ws.iter().all(|w| !w.healthy),
+        "admitted without a certificate: {ws:?}"
+    );
+    drop(co_no);
+    // With it: admitted, and a job runs.
+    let (co, _) = coordinator(
+        &dir,
+        &[
+            "--worker",
+            &url,
+            "--worker-tls-ca",
+            &ca,
+            "--worker-tls-cert",
+            &ccert,
+            "--worker-tls-key",
+            &ckey,
+        ],
+        &[],
+        1,
+    );
+    let mut c = connect_auth(&co.url(), &ClientAuth::default()).await;
+    let (r, _) = run_job(&mut c, &zdt1(3), |_| {}).await;
+    assert_eq!(r.state, pb::JobState::Succeeded as i32, "{}", r.message);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn health_answers_in_plaintext_without_a_token() {
     use tonic_health::pb::health_check_response::ServingStatus;
