@@ -854,10 +854,10 @@ pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
         Some(r) if r.fitness_version != ascent_shared::objectives::FITNESS_VERSION => Plan::Stale {
             fitness_version: r.fitness_version,
         },
-        Some(r) if r.stale_continuous_revision().is_some() => Plan::StaleContinuous {
-            revision: r.stale_continuous_revision().unwrap_or(1),
+        Some(r) => match r.stale_continuous_revision() {
+            Some(revision) => Plan::StaleContinuous { revision },
+            None => Plan::Reuse,
         },
-        Some(_) => Plan::Reuse,
     })
 }
 

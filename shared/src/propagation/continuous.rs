@@ -410,6 +410,8 @@ impl Simulator {
             {
                 break;
             }
+            // The same state: its spherical state (angles included) is the first input's.
+            let sph = input.sph;
             input = self.stage_input(
                 y,
                 kin,
@@ -420,8 +422,9 @@ impl Simulator {
                 stop,
                 h,
                 guidance,
-                angles && hook == Hook::StepStart,
+                false,
             );
+            input.sph = sph;
         }
         Ok(Stage {
             eval,
