@@ -65,6 +65,28 @@ fn main() {
                 }
             }
         }
+        // Untrimmed stretches (|M| > 1 N m): count, first times, the largest moment.
+        let untrimmed: Vec<_> = s
+            .iter()
+            .filter(|q| q.residual_moment_nm.abs() > 1.0)
+            .collect();
+        if let Some(worst) = untrimmed.iter().max_by(|a, b| {
+            a.residual_moment_nm
+                .abs()
+                .total_cmp(&b.residual_moment_nm.abs())
+        }) {
+            println!(
+                "  untrimmed samples: {} (first at t {:.2} s); largest |M| {:.0} N m at t {:.2} s, Mach {:.2}, alpha {:.2} deg, elevon {:.2} deg; p_trim {:.5}",
+                untrimmed.len(),
+                untrimmed[0].t_s,
+                worst.residual_moment_nm.abs(),
+                worst.t_s,
+                worst.mach,
+                worst.alpha_rad.to_degrees(),
+                worst.elevon_deg,
+                r("p_trim")
+            );
+        }
         println!(
             "{dt:7.4} fuel {:9.1} q {:8.0} qdot {:9.0} h_f {:8.0} t_f {:7.1} n_a {:.4} f1 {:.5} f2 {:.5} {:?} {ms:.1} ms",
             r("fuel_kg"), r("max_q_pa"), r("max_qdot_w_m2"), r("h_f_m"), r("t_f_s"), r("max_n_a_g"), r("f1"), r("f2"), e.stop_reason

@@ -643,6 +643,9 @@ impl<G: Guidance> Guidance for FixedFtvc<G> {
         };
         c
     }
+    fn needs_angles(&self) -> bool {
+        self.inner.needs_angles()
+    }
     fn supports_continuous(&self) -> bool {
         self.inner.supports_continuous()
     }

@@ -59,7 +59,20 @@ pub const ORBIT_ALT_M: f64 = 408_000.0;
 ///   [`crate::guidance::closed_loop::ALPHA_LAG_S`], the trim continued from the previous
 ///   stage's elevon (issue #23), the lag 0.25 s.
 /// - 3: the lag 0.5 s (a 0.2 s step did not resolve 0.25 s).
-pub const CONTINUOUS_REVISION: u32 = 3;
+/// - 4: the elevon is rate-limited ([`ELEVON_RATE_DEG_S`]) and its trim branch is chosen from
+///   the elevon at the step start: where a branch ends at a fold of the trim, the elevon
+///   slews to the next one, untrimmed (its residual moment counts in `p_trim`), instead of
+///   jumping between branches from one stage to the next (issue #23: a gammadot-law best
+///   individual near Mach 3.3 changed q_max by 233 % at a quarter step).
+pub const CONTINUOUS_REVISION: u32 = 4;
+
+/// Rate limit of the elevon in continuous guidance mode, deg/s: an assumption (neither the
+/// thesis nor MODEL.md models the actuator), of the order of the elevon rates of winged
+/// re-entry vehicles. Within a step the elevon may move `ELEVON_RATE_DEG_S` times the time
+/// since the step start from its deflection at the step start; a trim root that moves slower
+/// is followed exactly (trimmed flight is unchanged), a faster one (a branch ending at a fold)
+/// is reached at this rate, untrimmed meanwhile. Hold mode has no actuator model.
+pub const ELEVON_RATE_DEG_S: f64 = 20.0;
 
 impl Phase {
     pub const ALL: [Phase; 4] = [
@@ -425,6 +438,15 @@ pub struct Trajectory {
 /// ~1e-4 N m of numerical residual when it succeeds), N m.
 pub const UNTRIMMED_MOMENT_NM: f64 = 1.0;
 
+/// The continuous mode's elevon rate limit at one stage: the deflection at the step start
+/// (which also chooses the trim branch) and how far the elevon may have moved from it
+/// ([`ELEVON_RATE_DEG_S`] times the stage's time since the step start), deg.
+#[derive(Clone, Copy, Debug)]
+struct ElevonActuator {
+    from_deg: f64,
+    max_move_deg: f64,
+}
+
 /// Controls held over a guidance step (command + trim).
 #[derive(Clone, Copy, Debug)]
 struct Held {
@@ -622,6 +644,7 @@ impl Simulator {
                 ),
             );
         }
+        let angles = angles || guidance.needs_angles();
         if cfg.guidance_mode == GuidanceMode::Continuous {
             return self.run_continuous(initial, guidance, stop, observer, angles, traj);
         }
@@ -816,6 +839,7 @@ impl Simulator {
                 &mut held,
                 true,
                 &mut engine_y,
+                None,
             );
             if !(held.elevon_deg.is_finite()
                 && held.eps_t_rad.is_finite()
@@ -1054,7 +1078,16 @@ impl Simulator {
             phi_seg: None,
             engine_hint: 0,
         };
-        self.trim_at(y, &kin, (mach, q), cmd, &mut held, false, &mut (0.0, 0.0));
+        self.trim_at(
+            y,
+            &kin,
+            (mach, q),
+            cmd,
+            &mut held,
+            false,
+            &mut (0.0, 0.0),
+            None,
+        );
         held
     }
 
@@ -1079,10 +1112,14 @@ impl Simulator {
         held: &mut Held,
         reuse: bool,
         engine_out: &mut (f64, f64),
+        actuator: Option<ElevonActuator>,
     ) {
         let prev: Option<&Held> = reuse.then_some(&*held);
-        let (elevon_guess_deg, mut engine_hint) =
+        let (mut elevon_guess_deg, mut engine_hint) =
             prev.map_or((f64::NAN, 0), |p| (p.elevon_deg, p.engine_hint));
+        if let Some(a) = actuator {
+            elevon_guess_deg = a.from_deg;
+        }
         let same_alpha = prev.is_some_and(|p| p.alpha_rad.to_bits() == cmd.alpha_rad.to_bits());
         let v = kin.vel_m_s;
         let (phi, factor) = match cmd.throttle {
@@ -1129,8 +1166,12 @@ impl Simulator {
         // Continuous mode follows the trim branch of the previous stage; hold mode keeps the
         // root nearest 0 deg (its flights stay bit-identical).
         let tr = if self.config.guidance_mode == GuidanceMode::Continuous {
-            self.vehicle
-                .trim_sin_cos_continued(&trim_input, elevon_guess_deg, (sin_a, cos_a))
+            self.vehicle.trim_sin_cos_continued(
+                &trim_input,
+                elevon_guess_deg,
+                (sin_a, cos_a),
+                actuator.map_or(f64::INFINITY, |a| a.max_move_deg),
+            )
         } else {
             self.vehicle
                 .trim_sin_cos(&trim_input, elevon_guess_deg, (sin_a, cos_a))
@@ -1354,14 +1395,28 @@ impl Simulator {
         if fa >= 0.0 {
             return 0.0;
         }
-        illinois(fa, &mut g)
+        illinois(fa, &mut g, ZeroExit::Bracket)
     }
+}
+
+/// What [`illinois`] returns when an iterate meets |g| < 1e-9.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ZeroExit {
+    /// The end b of the bracket (hold mode, fitness versions 1 and 2). A defect kept for
+    /// bit-identity with the stored runs: when the iterates converge from below (g < 0)
+    /// before any reaches g >= 0, b is still 1 and the flight stops at the end of the step,
+    /// past the event (the stored gamma-law hold best of seed 3176319168: t_f 0.33 s, h_f
+    /// 6 m and fuel 1.4 kg late). To be fixed with the next fitness version.
+    Bracket,
+    /// The iterate itself (continuous mode from revision 4).
+    Iterate,
 }
 
 /// The Illinois (modified regula falsi) method on theta in (0, 1] for an event function `g` of
 /// the step fraction with g(0) = `fa` < 0 <= g(1): the end b of the final bracket, where the
-/// event has happened (1 when g is not finite at the ends).
-fn illinois(mut fa: f64, g: &mut dyn FnMut(f64) -> f64) -> f64 {
+/// event has happened (1 when g is not finite at the ends), or an iterate with |g| < 1e-9
+/// ([`ZeroExit`]).
+pub(crate) fn illinois(mut fa: f64, g: &mut dyn FnMut(f64) -> f64, exit: ZeroExit) -> f64 {
     let mut a = 0.0;
     let mut b = 1.0;
     let mut fb = g(1.0);
@@ -1394,6 +1449,9 @@ fn illinois(mut fa: f64, g: &mut dyn FnMut(f64) -> f64) -> f64 {
                 fb *= 0.5;
             }
             side = -1;
+        }
+        if fc.abs() < 1e-9 && exit == ZeroExit::Iterate {
+            return c;
         }
         if (b - a) < 1e-12 || fc.abs() < 1e-9 {
             break;

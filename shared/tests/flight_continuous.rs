@@ -195,3 +195,99 @@ fn a_law_without_a_continuous_form_is_refused() {
         r => panic!("{r:?}"),
     }
 }
+
+/// The best individual of the gamma-law run in continuous revision 3 (examples/jobs/
+/// acceleration-gamma.toml, seed 3176319168; docs/results/v2/runs/CL-gamma-3176319168, stored
+/// at commit 44f80b5). Near Mach 3.2-3.4 it flies where the trim has three roots between -3
+/// and -13 deg (the elevon's effectiveness nearly vanishes there, a fold of the trim).
+const GAMMA_LAW_REV3_BEST: [f64; 14] = [
+    0.22568670681463998,
+    0.013855955774653508,
+    0.9171293164724437,
+    0.9999970717269198,
+    0.016108387517649897,
+    0.9999992828095456,
+    0.006764342638328699,
+    0.0003349799204397625,
+    0.2843826946965933,
+    0.0035221703151403732,
+    0.003483503711549877,
+    0.16331430589214133,
+    0.4582413213052682,
+    0.10023170996856023,
+];
+
+/// Continuous revision 4: the elevon never moves faster than
+/// [`ELEVON_RATE_DEG_S`](ascent_shared::propagation::ELEVON_RATE_DEG_S), so where a trim branch
+/// ends at a fold it slews to the next one, untrimmed meanwhile, and `p_trim` counts it
+/// (revision 3 jumped between branches from one stage to the next, trimmed at every sample:
+/// an infinitely fast elevon). Reference: the rate limit itself (to 1e-9 deg) and the
+/// thesis's trim requirement (section 3.4: zero moment at every step; what is untrimmed is
+/// penalised). The flight away from the fold still converges: fuel, q_max, Qdot_max and
+/// final h within 1 % between 0.2 s and 0.05 s (issue #23's quarter step).
+#[test]
+fn continuous_elevon_is_rate_limited_and_a_fold_costs_p_trim() {
+    use ascent_shared::propagation::ELEVON_RATE_DEG_S;
+    let p = gamma_law(0.05);
+    let f = p.fly(&GAMMA_LAW_REV3_BEST).unwrap();
+    let s: Vec<_> = f.samples().collect();
+    assert!(s.len() > 1000, "{} samples", s.len());
+    let mut fastest = 0.0f64;
+    for w in s.windows(2) {
+        let dt = w[1].t_s - w[0].t_s;
+        if dt > 1e-9 {
+            fastest = fastest.max((w[1].elevon_deg - w[0].elevon_deg).abs() / dt);
+        }
+    }
+    assert!(
+        fastest <= ELEVON_RATE_DEG_S * (1.0 + 1e-9),
+        "the elevon moved at {fastest} deg/s"
+    );
+    let untrimmed: Vec<_> = s
+        .iter()
+        .filter(|q| q.residual_moment_nm.abs() > 1.0)
+        .collect();
+    assert!(!untrimmed.is_empty(), "no untrimmed sample");
+    assert!(
+        untrimmed.iter().all(|q| (3.0..3.6).contains(&q.mach)),
+        "untrimmed away from the fold: Mach {:?}",
+        untrimmed.iter().map(|q| q.mach).collect::<Vec<_>>()
+    );
+    let e = p.evaluate(&GAMMA_LAW_REV3_BEST).unwrap();
+    assert!(raw(&e, "p_trim") > 0.0);
+    assert!(!e.feasible);
+    assert!(
+        e.infeasible_reasons.iter().any(|r| r.contains("trim")),
+        "{:?}",
+        e.infeasible_reasons
+    );
+    let a = gamma_law(0.2).evaluate(&GAMMA_LAW_REV3_BEST).unwrap();
+    for n in ["fuel_kg", "max_q_pa", "max_qdot_w_m2", "h_f_m"] {
+        let d = rel(raw(&a, n), raw(&e, n));
+        assert!(
+            d < 0.01,
+            "{n}: {} vs {} ({:.3} %)",
+            raw(&a, n),
+            raw(&e, n),
+            100.0 * d
+        );
+    }
+}
+
+/// The stop is located inside the step in continuous mode: the reference reaches the target
+/// velocity of 7,000 m/s to within 1e-6 m/s at 0.2 s and 0.05 s. (Before revision 4 the
+/// event search returned the end of the step when its iterates converged from below, so at
+/// 0.05 s the flight stopped at 7,000.098 m/s.) Reference: MODEL.md's acceleration stop
+/// condition.
+#[test]
+fn continuous_stop_is_located_within_the_step() {
+    for dt in [0.2, 0.05] {
+        let f = AscentProblem::new(config(GuidanceMode::Continuous, dt))
+            .unwrap()
+            .fly_reference();
+        let t = &f.legs[0].trajectory;
+        assert_eq!(t.stop_reason, StopReason::TargetVelocity);
+        let v = t.final_sample.vel_m_s;
+        assert!((v - 7000.0).abs() < 1e-6, "dt {dt}: v_f {v}");
+    }
+}

@@ -502,6 +502,14 @@ pub trait Guidance {
         true
     }
 
+    /// Whether the law reads the longitude, latitude or heading of [`GuidanceInput::sph`]
+    /// (the reference laws' gamma-alpha steering: MODEL.md's Earth-rotation terms). Default
+    /// false: the fast evaluation path and the inner stages of continuous mode then give them
+    /// as 0 (saves their trigonometry); true: every command gets them.
+    fn needs_angles(&self) -> bool {
+        false
+    }
+
     /// Whether [`command`](Self::command) reads `thrust_max_n` and `gravity_m_s2` when it
     /// [needs the forces](Self::needs_forces). Default true; a law that returns false gets
     /// `thrust_max_n = NaN` and the point-mass `gravity_m_s2` of the stale case (saves an

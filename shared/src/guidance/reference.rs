@@ -215,6 +215,11 @@ impl AccelerationReference {
 }
 
 impl Guidance for AccelerationReference {
+    /// The gamma-alpha steering reads latitude and heading.
+    fn needs_angles(&self) -> bool {
+        true
+    }
+
     fn command(&mut self, u: &GuidanceInput<'_>) -> GuidanceCommand {
         let t0 = *self.t0_s.get_or_insert(u.t_s);
         let phi = self.law.command(u);
@@ -310,6 +315,11 @@ impl TakeOffReference {
 }
 
 impl Guidance for TakeOffReference {
+    /// The gamma-alpha steering reads latitude and heading.
+    fn needs_angles(&self) -> bool {
+        true
+    }
+
     fn command(&mut self, u: &GuidanceInput<'_>) -> GuidanceCommand {
         let phi = self.law.command(u);
         let thrust = thrust_for_phi(u, phi);
@@ -474,6 +484,11 @@ impl MissionReference {
 }
 
 impl Guidance for MissionReference {
+    /// The gamma-alpha steering reads latitude and heading.
+    fn needs_angles(&self) -> bool {
+        true
+    }
+
     fn command(&mut self, u: &GuidanceInput<'_>) -> GuidanceCommand {
         if self.stage == 0 && u.sph.vel_m_s >= 220.0 {
             self.stage = 1;

@@ -15,8 +15,15 @@
 //! controller state ([`crate::guidance::closed_loop::ALPHA_LAG_S`]), so its command does not
 //! depend on the forces and the loop settles in two or three evaluations; the throttle law's
 //! n_a loop is linear in the thrust and solved in closed form within each evaluation
-//! (`ThrottleLaw::command_continuous`). The trim follows the elevon branch of the previous
-//! stage (`Vehicle::trim_sin_cos_continued`).
+//! (`ThrottleLaw::command_continuous`).
+//!
+//! The elevon (revision 4): every stage's trim takes the root nearest the elevon at the step
+//! start (`Vehicle::trim_sin_cos_continued`), and the elevon moves at most
+//! [`ELEVON_RATE_DEG_S`] times the stage's time since the step start from there. A root that
+//! moves slower is followed exactly; where a branch ends at a fold of the trim (near Mach 3.3
+//! the moment has three roots between -3 and -13 deg), the elevon slews to the next one at
+//! that rate, untrimmed meanwhile (`p_trim`). Laws that read latitude and heading
+//! (`Guidance::needs_angles`) get them at every stage.
 //!
 //! Events, the runway, the time limit and the failure handling are those of the hold loop;
 //! an event is located by re-integrating the step (guidance included) with a fraction of it.
@@ -131,7 +138,14 @@ impl Simulator {
         }
         let mut last: Option<Sample> = None;
         let mut step_index: usize = 0;
+        // The elevon at the previous step start and that step's length (the rate limit of
+        // the first step's start is off: its elevon is the initial trim's).
+        let mut elevon_prev: Option<(f64, f64)> = None;
         loop {
+            let actuator = elevon_prev.map(|(from_deg, h_prev)| ElevonActuator {
+                from_deg,
+                max_move_deg: ELEVON_RATE_DEG_S * h_prev,
+            });
             let k1 = match self.stage(
                 &y,
                 &z,
@@ -144,6 +158,7 @@ impl Simulator {
                 Hook::StepStart,
                 &mut traj,
                 angles,
+                actuator,
             ) {
                 Ok(s) => s,
                 Err(reason) => return self.finish_failed(traj, y, held, flags, stop, last, reason),
@@ -170,6 +185,7 @@ impl Simulator {
             }
             let h = h_step.min(remaining);
             let held_k1 = held;
+            elevon_prev = Some((held_k1.elevon_deg, h));
             let (y_new, z_new) =
                 match self.rk4_cont(&y, &z, nz, &k1, &mut held, guidance, flags, stop, h) {
                     Ok(v) => v,
@@ -347,6 +363,7 @@ impl Simulator {
         hook: Hook,
         traj: &mut Trajectory,
         angles: bool,
+        actuator: Option<ElevonActuator>,
     ) -> Result<Stage, String> {
         let (kin, atm) = self.stage_env(y);
         let pre = self.pre_eval(y, kin, &atm, held, flags.on_ground);
@@ -365,7 +382,7 @@ impl Simulator {
             stop,
             h,
             guidance,
-            angles && hook == Hook::StepStart,
+            (angles && hook == Hook::StepStart) || guidance.needs_angles(),
         );
         if hook == Hook::StepStart {
             guidance.continuous_step_start(&input, &z[..nz]);
@@ -386,7 +403,16 @@ impl Simulator {
                 ));
             }
             let mut engine = (0.0, 0.0);
-            self.trim_at(y, &kin, (pre.mach, pre.q_pa), &cmd, held, true, &mut engine);
+            self.trim_at(
+                y,
+                &kin,
+                (pre.mach, pre.q_pa),
+                &cmd,
+                held,
+                true,
+                &mut engine,
+                actuator,
+            );
             if !(held.elevon_deg.is_finite()
                 && held.eps_t_rad.is_finite()
                 && held.phi.is_finite()
@@ -451,6 +477,14 @@ impl Simulator {
     ) -> Result<(State, Z), String> {
         let mut fl = flags;
         let mut scratch = Trajectory::empty();
+        // The elevon at the step start (k1's): the stages' rate limit and trim branch.
+        let from_deg = held.elevon_deg;
+        let actuator = |c: f64| {
+            Some(ElevonActuator {
+                from_deg,
+                max_move_deg: ELEVON_RATE_DEG_S * c * h,
+            })
+        };
         let zs = |dz: &Z, f: f64| -> Z {
             let mut out = *z;
             for i in 0..nz {
@@ -471,6 +505,7 @@ impl Simulator {
             Hook::None,
             &mut scratch,
             false,
+            actuator(0.5),
         )?;
         let y3 = y.advanced(&k2.eval.d, 0.5 * h);
         let k3 = self.stage(
@@ -485,6 +520,7 @@ impl Simulator {
             Hook::None,
             &mut scratch,
             false,
+            actuator(0.5),
         )?;
         let y4 = y.advanced(&k3.eval.d, h);
         let k4 = self.stage(
@@ -499,6 +535,7 @@ impl Simulator {
             Hook::None,
             &mut scratch,
             false,
+            actuator(1.0),
         )?;
         let y_new = dynamics::rk4_combine(y, &k1.eval.d, &k2.eval.d, &k3.eval.d, &k4.eval.d, h);
         let mut z_new = *z;
@@ -537,7 +574,7 @@ impl Simulator {
         if fa >= 0.0 {
             return 0.0;
         }
-        illinois(fa, &mut g)
+        illinois(fa, &mut g, ZeroExit::Iterate)
     }
 }
 

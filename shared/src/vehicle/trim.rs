@@ -503,21 +503,34 @@ impl Vehicle {
         elevon_guess_deg: f64,
         sc: (f64, f64),
     ) -> TrimResult {
-        self.trim_branch(input, elevon_guess_deg, sc, false)
+        self.trim_branch(input, elevon_guess_deg, sc, false, f64::INFINITY)
     }
 
     /// [`Vehicle::trim_sin_cos`] continued from the previous elevon `elevon_prev_deg`: where
     /// the moment has several roots, the one nearest the previous deflection (not the one
     /// nearest 0 deg), so that the trim follows its branch along a trajectory (continuous
     /// guidance mode; NaN: as `trim_sin_cos`).
+    ///
+    /// The elevon moves at most `max_move_deg` from `elevon_prev_deg` (the rate limit of the
+    /// continuous mode's actuator, [`crate::propagation::ELEVON_RATE_DEG_S`] times the time
+    /// since the step start): where the root is farther (a trim branch ended at a fold, or
+    /// the root moves faster than the rate), the result is the limited deflection, untrimmed,
+    /// with its residual moment and `saturated_elevon` set. `f64::INFINITY`: no limit.
     #[inline]
     pub(crate) fn trim_sin_cos_continued(
         &self,
         input: &TrimInput,
         elevon_prev_deg: f64,
         sc: (f64, f64),
+        max_move_deg: f64,
     ) -> TrimResult {
-        self.trim_branch(input, elevon_prev_deg, sc, elevon_prev_deg.is_finite())
+        let continued = elevon_prev_deg.is_finite();
+        let limit = if continued {
+            max_move_deg
+        } else {
+            f64::INFINITY
+        };
+        self.trim_branch(input, elevon_prev_deg, sc, continued, limit)
     }
 
     #[inline]
@@ -527,6 +540,7 @@ impl Vehicle {
         elevon_guess_deg: f64,
         (sin_a, cos_a): (f64, f64),
         continued: bool,
+        max_move_deg: f64,
     ) -> TrimResult {
         let alpha = if input.alpha_rad.is_finite() {
             input.alpha_rad
@@ -606,6 +620,15 @@ impl Vehicle {
         } else {
             solve_by_search(&moment, offset, elevon_guess_deg)
         };
+        // The rate limit (continuous mode only; `max_move_deg` is infinite otherwise).
+        let (elevon, saturated_elevon, f_elevon) =
+            if (elevon - elevon_guess_deg).abs() > max_move_deg {
+                let e = elevon_guess_deg
+                    + (elevon - elevon_guess_deg).clamp(-max_move_deg, max_move_deg);
+                (e, true, None)
+            } else {
+                (elevon, saturated_elevon, f_elevon)
+            };
         let c = poly.eval(elevon);
         let qs = q * S_REF_M2;
         TrimResult {
