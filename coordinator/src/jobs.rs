@@ -30,13 +30,16 @@ pub struct Job {
     pub id: String,
     pub spec: JobSpec,
     state: Mutex<JobShared>,
-    events: broadcast::Sender<pb::ProgressEvent>,
+    /// Live events, shared: a watcher's receiver holds references, not copies.
+    events: broadcast::Sender<Arc<pb::ProgressEvent>>,
     cancel: watch::Sender<bool>,
 }
 
 struct JobShared {
     state: pb::JobState,
-    history: Vec<pb::ProgressEvent>,
+    /// Every event so far, shared with the watchers replaying it (a new watcher copies the
+    /// pointers, not the events: 1,000 watchers of a long job do not hold 1,000 histories).
+    history: Vec<Arc<pb::ProgressEvent>>,
     result: Option<pb::JobResult>,
     /// The latest run-directory write failure reported (kept for the summary).
     storage_warning: Option<String>,
@@ -52,7 +55,7 @@ impl Job {
     }
 
     pub fn last_event(&self) -> Option<pb::ProgressEvent> {
-        self.lock().history.last().cloned()
+        self.lock().history.last().map(|e| (**e).clone())
     }
 
     pub fn result(&self) -> Option<pb::JobResult> {
@@ -82,11 +85,12 @@ impl Job {
     }
 
     /// Past events and a receiver of the live ones, taken atomically (no event lost or doubled).
+    #[allow(clippy::type_complexity)]
     pub fn subscribe(
         &self,
     ) -> (
-        Vec<pb::ProgressEvent>,
-        Option<broadcast::Receiver<pb::ProgressEvent>>,
+        Vec<Arc<pb::ProgressEvent>>,
+        Option<broadcast::Receiver<Arc<pb::ProgressEvent>>>,
     ) {
         let s = self.lock();
         let live = if is_terminal(s.state) {
@@ -117,7 +121,8 @@ impl Job {
             s.storage_warning = Some(w);
         }
         s.state = pb::JobState::try_from(ev.state).unwrap_or(pb::JobState::Unspecified);
-        s.history.push(ev.clone());
+        let ev = Arc::new(ev);
+        s.history.push(Arc::clone(&ev));
         // Sending under the lock keeps history and live stream consistent for subscribers.
         let _ = self.events.send(ev);
     }
@@ -337,7 +342,7 @@ impl JobManager {
                 ..Default::default()
             };
             let mut s = job.lock();
-            s.history.push(ev);
+            s.history.push(Arc::new(ev));
             s.result = Some(result);
             tracing::info!(job = %id, state = ?state, "finished job loaded from the run directory");
             return Ok(());

@@ -15,6 +15,10 @@ use tonic::{Request, Response, Status};
 /// Longest accepted `SubmitJobRequest.client_job_id`.
 pub const MAX_CLIENT_JOB_ID_LEN: usize = 128;
 
+/// Events buffered per WatchJob stream before the stream waits for its client (each is a
+/// copy; a watcher that falls more than the job's live channel behind skips to the newest).
+pub const WATCH_BUFFER_EVENTS: usize = 16;
+
 /// A job submitted with a client job id: the canonical form of its spec and its job id.
 struct ClientJob {
     canonical_spec: Vec<u8>,
@@ -175,12 +179,14 @@ impl Coordinator for CoordinatorService {
     async fn watch_job(&self, req: Request<pb::JobId>) -> Result<Response<EventStream>, Status> {
         let job = self.manager.get(&req.into_inner().job_id)?;
         let (history, live) = job.subscribe();
-        let (tx, rx) = tokio::sync::mpsc::channel(256);
+        // A small buffer per stream: each event in it is a copy (the history and the live
+        // channel hold shared references), so 1,000 slow watchers cost 1,000 x 16 events.
+        let (tx, rx) = tokio::sync::mpsc::channel(WATCH_BUFFER_EVENTS);
         tokio::spawn(async move {
             let mut last_gen_seen = None;
             for ev in history {
-                last_gen_seen = Some(ev.clone());
-                if tx.send(Ok(ev)).await.is_err() {
+                last_gen_seen = Some(Arc::clone(&ev));
+                if tx.send(Ok((*ev).clone())).await.is_err() {
                     return;
                 }
             }
@@ -194,7 +200,7 @@ impl Coordinator for CoordinatorService {
                 match live.recv().await {
                     Ok(ev) => {
                         let end = is_terminal(pb::JobState::try_from(ev.state).unwrap_or_default());
-                        if tx.send(Ok(ev)).await.is_err() || end {
+                        if tx.send(Ok((*ev).clone())).await.is_err() || end {
                             return;
                         }
                     }
