@@ -683,7 +683,9 @@ fn section_header(ctx: &Ctx, meta: &ReportMeta, stored: &[StoredRun]) -> String 
                     ". **{stale} of them were computed with an older revision and predate a change \
                      that affects their results** (revision 2: the algebraic loop solved at each \
                      stage, the closed-loop alpha a state lagged by 0.25 s, the trim continued \
-                     along its branch; revision 3: the lag 0.5 s); their stored objectives are those of their revision, while the \
+                     along its branch; revision 3: the lag 0.5 s; revision 4: the elevon rate-limited \
+                     to 20 deg/s, the reference laws' latitude and heading at every stage, the stop \
+                     located inside the step); their stored objectives are those of their revision, while the \
                      trajectories re-flown for the figures and final states are this build's"
                 )
             } else {
