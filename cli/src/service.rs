@@ -252,7 +252,7 @@ async fn watch(
             .into_inner()
             .spec
             .and_then(|s| s.stop)
-            .map(|s| u64::from(s.generations))
+            .map(|s| s.generations)
             .unwrap_or(0),
         Err(s) => return Err(status_err(s)),
     };
@@ -837,7 +837,7 @@ pub fn run_bench_rpc(a: BenchRpcArgs) -> Result<()> {
         let problem = pb::ProblemSpec {
             kind: Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
                 name: "zdt1".into(),
-                dim: a.dim as u32,
+                dim: a.dim as u64,
                 n_obj: 2,
             })),
             bounds: None,

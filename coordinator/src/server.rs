@@ -117,7 +117,10 @@ impl Coordinator for CoordinatorService {
                 message: "is missing".into(),
             })
         })?;
-        let spec = JobSpec::try_from(spec).map_err(Error::InvalidSpec)?;
+        // The wide (uint64) counts of the request are checked against the caps here, the
+        // others in validation (issue #27 item 6).
+        let spec =
+            JobSpec::from_pb(spec, Some(self.manager.limits())).map_err(Error::InvalidSpec)?;
         // Canonical form for comparing resubmissions: the JSON of the Rust spec (maps are
         // ordered, defaults filled in), so that the same job sent twice compares equal whatever
         // the protobuf encoding order.
@@ -251,6 +254,9 @@ impl Coordinator for CoordinatorService {
         req: Request<pb::RegisterWorkerRequest>,
     ) -> Result<Response<pb::RegisterWorkerResponse>, Status> {
         let pb::RegisterWorkerRequest { address, threads } = req.into_inner();
+        // Informational (ListWorkers), kept as u32: a larger value is refused, not cut.
+        let threads = ascent_problems::spec::narrow(|| "threads".into(), threads, None)
+            .map_err(|e| Error::InvalidRequest(e.to_string()))?;
         let lease = self
             .manager
             .pool()

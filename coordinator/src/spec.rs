@@ -6,6 +6,7 @@
 use crate::algo::{self, AlgorithmSpec};
 use crate::objective::ObjectiveExpr;
 use crate::problem::{self, ProblemInfo};
+use ascent_problems::spec::narrow;
 use ascent_proto::pb;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha20Rng;
@@ -765,8 +766,8 @@ fn params_from_pb(
 
 fn migration_to_pb(m: &MigrationSpec) -> pb::MigrationPolicy {
     pb::MigrationPolicy {
-        interval: m.interval,
-        migrants: m.migrants,
+        interval: u64::from(m.interval),
+        migrants: u64::from(m.migrants),
         selection: m.selection.clone(),
         replacement: m.replacement.clone(),
         fraction: m.fraction,
@@ -775,7 +776,8 @@ fn migration_to_pb(m: &MigrationSpec) -> pb::MigrationPolicy {
     }
 }
 
-fn migration_from_pb(m: pb::MigrationPolicy) -> MigrationSpec {
+/// `field` is the policy's path (`archipelago.migration`, `archipelago.stage_migration[0].migration`).
+fn migration_from_pb(m: pb::MigrationPolicy, field: &str) -> Result<MigrationSpec, SpecError> {
     let pb::MigrationPolicy {
         interval,
         migrants,
@@ -786,15 +788,15 @@ fn migration_from_pb(m: pb::MigrationPolicy) -> MigrationSpec {
         handling,
     } = m;
     let or = |v: String, d: fn() -> String| if v.is_empty() { d() } else { v };
-    MigrationSpec {
-        interval,
-        migrants,
+    Ok(MigrationSpec {
+        interval: narrow(|| format!("{field}.interval"), interval, None)?,
+        migrants: narrow(|| format!("{field}.migrants"), migrants, None)?,
         fraction,
         selection: or(selection, default_selection),
         replacement: or(replacement, default_replacement),
         kind: or(r#type, default_type),
         handling: or(handling, default_handling),
-    }
+    })
 }
 
 impl From<&JobSpec> for pb::JobSpec {
@@ -815,7 +817,7 @@ impl From<&JobSpec> for pb::JobSpec {
                                 params,
                                 options,
                             }),
-                            population: i.population,
+                            population: u64::from(i.population),
                         }
                     })
                     .collect(),
@@ -833,8 +835,8 @@ impl From<&JobSpec> for pb::JobSpec {
                     .edges
                     .iter()
                     .map(|e| pb::Edge {
-                        source: u32::try_from(e.source).unwrap_or(u32::MAX),
-                        destination: u32::try_from(e.destination).unwrap_or(u32::MAX),
+                        source: e.source as u64,
+                        destination: e.destination as u64,
                         weight: e.weight,
                     })
                     .collect(),
@@ -844,7 +846,7 @@ impl From<&JobSpec> for pb::JobSpec {
                     .stage_migration
                     .iter()
                     .map(|m| pb::StageMigration {
-                        stage: m.stage,
+                        stage: u64::from(m.stage),
                         migration: Some(migration_to_pb(&m.migration)),
                     })
                     .collect(),
@@ -853,14 +855,14 @@ impl From<&JobSpec> for pb::JobSpec {
                 .stages
                 .iter()
                 .map(|st| pb::Stage {
-                    start_generation: st.start_generation,
+                    start_generation: u64::from(st.start_generation),
                     objectives: st.objectives.clone(),
                     shrink_bounds: st.shrink_bounds,
                     shrink_mode: st.shrink_mode.clone(),
                 })
                 .collect(),
             stop: Some(pb::StoppingRules {
-                generations: s.stop.generations,
+                generations: u64::from(s.stop.generations),
                 max_evaluations: s.stop.max_evaluations,
                 max_wall_time_s: s.stop.max_wall_time_s,
             }),
@@ -878,6 +880,20 @@ impl From<&JobSpec> for pb::JobSpec {
 impl TryFrom<pb::JobSpec> for JobSpec {
     type Error = SpecError;
     fn try_from(p: pb::JobSpec) -> Result<Self, SpecError> {
+        JobSpec::from_pb(p, None)
+    }
+}
+
+impl JobSpec {
+    /// The spec of a request's `pb::JobSpec`. The proto's counts are uint64 and the spec's
+    /// `u32` (the TOML job-file form; issue #27 item 6): a value that does not fit is refused
+    /// naming the field ([`narrow`]), and with `limits` (the coordinator's caps) a capped
+    /// field in the words of its cap, as [`JobSpec::check_caps`] refuses the smaller values
+    /// above it: `stop.generations: must be <= 1000000 (--max-generations), got 4294967301`.
+    pub fn from_pb(
+        p: pb::JobSpec,
+        limits: Option<&crate::limits::Limits>,
+    ) -> Result<Self, SpecError> {
         let pb::JobSpec {
             name,
             problem,
@@ -888,9 +904,10 @@ impl TryFrom<pb::JobSpec> for JobSpec {
             reference_point,
             on_poison,
         } = p;
-        let problem = problem
-            .ok_or_else(|| err("problem", "is missing"))?
-            .try_into()?;
+        let problem = ProblemSpec::from_pb(
+            problem.ok_or_else(|| err("problem", "is missing"))?,
+            limits.map(|l| l.max_dimension),
+        )?;
         let pb::Archipelago {
             islands,
             topology,
@@ -916,7 +933,11 @@ impl TryFrom<pb::JobSpec> for JobSpec {
                 .ok_or_else(|| err(format!("archipelago.islands[{i}].algorithm"), "is missing"))?;
             isl.push(IslandSpec {
                 algorithm: name,
-                population,
+                population: narrow(
+                    || format!("archipelago.islands[{i}].population"),
+                    population,
+                    limits.map(|l| (l.max_population, "--max-population")),
+                )?,
                 params: params_from_pb(params, options),
             });
         }
@@ -934,28 +955,60 @@ impl TryFrom<pb::JobSpec> for JobSpec {
                 ))
             }
         };
-        let migration = migration.map(migration_from_pb).unwrap_or_default();
+        let migration = match migration {
+            Some(m) => migration_from_pb(m, "archipelago.migration")?,
+            None => MigrationSpec::default(),
+        };
         let stages = stages
             .into_iter()
+            .enumerate()
             .map(
-                |pb::Stage {
-                     start_generation,
-                     objectives,
-                     shrink_bounds,
-                     shrink_mode,
-                 }| StageSpec {
-                    start_generation,
-                    objectives,
-                    shrink_bounds,
-                    shrink_mode,
+                |(
+                    i,
+                    pb::Stage {
+                        start_generation,
+                        objectives,
+                        shrink_bounds,
+                        shrink_mode,
+                    },
+                )| {
+                    Ok(StageSpec {
+                        start_generation: narrow(
+                            || format!("stages[{i}].start_generation"),
+                            start_generation,
+                            None,
+                        )?,
+                        objectives,
+                        shrink_bounds,
+                        shrink_mode,
+                    })
                 },
             )
-            .collect();
+            .collect::<Result<_, SpecError>>()?;
         let pb::StoppingRules {
             generations,
             max_evaluations,
             max_wall_time_s,
         } = stop.ok_or_else(|| err("stop", "is missing (stop.generations is required)"))?;
+        let generations = narrow(
+            || "stop.generations".into(),
+            generations,
+            limits.map(|l| (l.max_generations, "--max-generations")),
+        )?;
+        let stage_migration = stage_migration
+            .into_iter()
+            .enumerate()
+            .map(|(k, pb::StageMigration { stage, migration })| {
+                let field = format!("archipelago.stage_migration[{k}]");
+                Ok(StageMigration {
+                    stage: narrow(|| format!("{field}.stage"), stage, None)?,
+                    migration: match migration {
+                        Some(m) => migration_from_pb(m, &format!("{field}.migration"))?,
+                        None => MigrationSpec::default(),
+                    },
+                })
+            })
+            .collect::<Result<_, SpecError>>()?;
         Ok(JobSpec {
             name,
             seed,
@@ -973,8 +1026,10 @@ impl TryFrom<pb::JobSpec> for JobSpec {
                              destination,
                              weight,
                          }| crate::archipelago::Edge {
-                            source: source as usize,
-                            destination: destination as usize,
+                            // Out-of-range indices are refused by the topology check, which
+                            // names the edge: "island 4294967296 does not exist (2 islands)".
+                            source: usize::try_from(source).unwrap_or(usize::MAX),
+                            destination: usize::try_from(destination).unwrap_or(usize::MAX),
                             weight,
                         },
                     )
@@ -984,13 +1039,7 @@ impl TryFrom<pb::JobSpec> for JobSpec {
                 } else {
                     mode
                 },
-                stage_migration: stage_migration
-                    .into_iter()
-                    .map(|pb::StageMigration { stage, migration }| StageMigration {
-                        stage,
-                        migration: migration.map(migration_from_pb).unwrap_or_default(),
-                    })
-                    .collect(),
+                stage_migration,
             },
             stages,
             stop: StopSpec {
@@ -1235,6 +1284,97 @@ mod tests {
         s.archipelago.islands[0].population = 10_000;
         s.stop.generations = 1;
         s.validate_with(&lim).unwrap();
+    }
+
+    /// The proto's counts are uint64 (issue #27 item 6: uint32 fields kept the low 32 bits, so
+    /// 2^32 + 5 generations ran as 5). A value beyond u32 is refused naming the field: in the
+    /// words of the field's cap, with the coordinator's (flag-set) limits, else with u32's bound.
+    #[test]
+    fn counts_beyond_u32_are_refused_naming_the_field_and_cap() {
+        use crate::limits::Limits;
+        const HIGH: u64 = 1 << 32;
+        let lim = Limits {
+            max_generations: 500,
+            ..Limits::default()
+        };
+        let check = |edit: &dyn Fn(&mut pb::JobSpec), field: &str, with: &str, without: &str| {
+            let mut p = pb::JobSpec::from(&zdt1_spec());
+            edit(&mut p);
+            let e = JobSpec::from_pb(p.clone(), Some(&lim)).unwrap_err();
+            assert_eq!((e.field.as_str(), e.message.as_str()), (field, with), "{e}");
+            let e = JobSpec::try_from(p).unwrap_err();
+            assert_eq!(
+                (e.field.as_str(), e.message.as_str()),
+                (field, without),
+                "{e}"
+            );
+        };
+        check(
+            &|p| p.stop.as_mut().unwrap().generations = HIGH + 5,
+            "stop.generations",
+            "must be <= 500 (--max-generations), got 4294967301",
+            "must be <= 4294967295, got 4294967301",
+        );
+        check(
+            &|p| p.archipelago.as_mut().unwrap().islands[0].population = HIGH + 20,
+            "archipelago.islands[0].population",
+            "must be <= 10000 (--max-population), got 4294967316",
+            "must be <= 4294967295, got 4294967316",
+        );
+        check(
+            &|p| match &mut p.problem.as_mut().unwrap().kind {
+                Some(pb::problem_spec::Kind::Benchmark(b)) => b.n_obj = HIGH + 2,
+                other => panic!("{other:?}"),
+            },
+            "problem.benchmark.n_obj",
+            "must be <= 10000 (--max-dimension), got 4294967298",
+            "must be <= 4294967295, got 4294967298",
+        );
+        let migration = |p: &mut pb::JobSpec| {
+            p.archipelago
+                .as_mut()
+                .unwrap()
+                .stage_migration
+                .push(pb::StageMigration {
+                    stage: 1,
+                    migration: Some(pb::MigrationPolicy {
+                        interval: 1,
+                        migrants: HIGH + 1,
+                        ..Default::default()
+                    }),
+                })
+        };
+        check(
+            &migration,
+            "archipelago.stage_migration[0].migration.migrants",
+            "must be <= 4294967295, got 4294967297",
+            "must be <= 4294967295, got 4294967297",
+        );
+        // u32::MAX itself fits; the caps then refuse it as before.
+        let mut p = pb::JobSpec::from(&zdt1_spec());
+        p.stop.as_mut().unwrap().generations = u64::from(u32::MAX);
+        let s = JobSpec::from_pb(p, Some(&lim)).unwrap();
+        let e = s.validate_with(&lim).unwrap_err();
+        assert_eq!(e.field, "stop.generations", "{e}");
+        assert!(e.message.contains("got 4294967295"), "{e}");
+        // Ascent nodes travel whole into the table, where the dimension cap refuses them.
+        let mut a = AscentSpec::new();
+        a.insert("phase".into(), serde_json::json!("acceleration"));
+        a.insert("nodes".into(), serde_json::json!(8));
+        let mut s = zdt1_spec();
+        s.problem.benchmark = None;
+        s.problem.ascent = Some(a);
+        let mut p = pb::JobSpec::from(&s);
+        match &mut p.problem.as_mut().unwrap().kind {
+            Some(pb::problem_spec::Kind::Ascent(a)) => a.nodes = HIGH + 8,
+            other => panic!("{other:?}"),
+        }
+        let e = JobSpec::from_pb(p, Some(&lim))
+            .unwrap()
+            .validate_with(&lim)
+            .unwrap_err();
+        assert_eq!(e.field, "problem.ascent.nodes", "{e}");
+        assert!(e.message.contains("got 4294967304"), "{e}");
     }
 
     #[test]

@@ -108,8 +108,8 @@ impl ProblemSpec {
         let kind = if let Some(b) = &self.benchmark {
             Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
                 name: b.name.clone(),
-                dim: b.dim,
-                n_obj: b.n_obj,
+                dim: u64::from(b.dim),
+                n_obj: u64::from(b.n_obj),
             }))
         } else {
             self.ascent
@@ -126,13 +126,44 @@ impl ProblemSpec {
     }
 }
 
+/// A count or index of the wire form (uint64 in the proto, issue #27 item 6) as the spec's
+/// `u32`. A value that does not fit is refused naming `field`: with `cap` (the server's limit
+/// and its flag, e.g. `(10000, "--max-dimension")`) in the words of that cap's own check,
+/// `must be <= 10000 (--max-dimension), got 4294967301`; without, `must be <= 4294967295`.
+/// (With uint32 fields prost kept the low 32 bits: 2^32 + 5 was accepted as 5.)
+pub fn narrow(
+    field: impl FnOnce() -> String,
+    v: u64,
+    cap: Option<(u32, &str)>,
+) -> Result<u32, SpecError> {
+    u32::try_from(v).map_err(|_| {
+        let bound = match cap {
+            Some((c, flag)) => format!("{c} ({flag})"),
+            None => u32::MAX.to_string(),
+        };
+        err(field(), format!("must be <= {bound}, got {v}"))
+    })
+}
+
 impl TryFrom<pb::ProblemSpec> for ProblemSpec {
     type Error = SpecError;
     fn try_from(p: pb::ProblemSpec) -> Result<Self, SpecError> {
+        ProblemSpec::from_pb(p, None)
+    }
+}
+
+impl ProblemSpec {
+    /// The spec of a request's `pb::ProblemSpec`. `max_dim` is the server's `--max-dimension`:
+    /// a benchmark dimension or objective count beyond `u32` is refused in its words
+    /// ([`narrow`]); smaller values are checked by [`ProblemSpec::check_dimension`].
+    pub fn from_pb(p: pb::ProblemSpec, max_dim: Option<u32>) -> Result<Self, SpecError> {
         let pb::ProblemSpec { kind, bounds } = p;
+        let cap = max_dim.map(|m| (m, "--max-dimension"));
         let (benchmark, ascent) = match kind {
             None => return Err(err("problem", "needs a benchmark or an ascent problem")),
             Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem { name, dim, n_obj })) => {
+                let dim = narrow(|| "problem.benchmark.dim".into(), dim, cap)?;
+                let n_obj = narrow(|| "problem.benchmark.n_obj".into(), n_obj, cap)?;
                 (Some(BenchmarkSpec { name, dim, n_obj }), None)
             }
             Some(pb::problem_spec::Kind::Ascent(a)) => (None, Some(ascent_from_pb(a)?)),
@@ -162,9 +193,9 @@ fn ascent_to_pb(a: &AscentSpec) -> pb::AscentProblem {
         None => String::new(),
     };
     let nodes = match rest.get("nodes").and_then(|v| v.as_u64()) {
-        Some(n) if n > 0 && n <= u64::from(u32::MAX) => {
+        Some(n) if n > 0 => {
             rest.remove("nodes");
-            n as u32
+            n
         }
         _ => 0,
     };

@@ -638,7 +638,7 @@ async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
             .await
             .expect("connect worker");
         let mut c = pb::evaluator_client::EvaluatorClient::new(ch);
-        let zdt1 = |dim: u32, n_obj: u32| pb::ProblemSpec {
+        let zdt1 = |dim: u64, n_obj: u64| pb::ProblemSpec {
             kind: Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
                 name: "zdt1".into(),
                 dim,
@@ -655,8 +655,12 @@ async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
         };
         for (r, field) in [
             (req(zdt1(100_000_000, 0), 30), "problem.benchmark.dim"),
-            (req(zdt1(u32::MAX, 0), 30), "problem.benchmark.dim"),
-            (req(zdt1(0, u32::MAX), 30), "problem.benchmark.n_obj"),
+            (req(zdt1(u32::MAX.into(), 0), 30), "problem.benchmark.dim"),
+            (req(zdt1(0, u32::MAX.into()), 30), "problem.benchmark.n_obj"),
+            // 2^32 + 30: with uint32 fields it decoded as 30, ZDT1's own dimension, and was
+            // evaluated (issue #27 item 6).
+            (req(zdt1((1 << 32) + 30, 0), 30), "problem.benchmark.dim"),
+            (req(zdt1(0, (1 << 32) + 2), 30), "problem.benchmark.n_obj"),
             (req(zdt1(0, 0), 20_000), "xs[0]"),
         ] {
             let st = c.evaluate_batch(r).await.expect_err("refused");
@@ -677,6 +681,143 @@ async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
             ok.results[0].outcome,
             Some(pb::evaluation::Outcome::Raw(_))
         ));
+    })
+    .await
+}
+
+/// Counts beyond 32 bits (issue #27 item 6): with uint32 fields, prost kept the low 32 bits of
+/// the varint, so `stop.generations` = 2^32 + 5 ran as a job of 5 generations. The request-side
+/// counts are uint64 now (the same varint on the wire); the coordinator sees the whole value and
+/// refuses it with INVALID_ARGUMENT naming the field, in the words of the field's cap where it
+/// has one. Every case below would have been a valid job after truncation. The requests are
+/// prost messages as a client sends them; RegisterWorker's `threads` is refused the same way.
+/// Then a valid small job runs to completion: the coordinator keeps serving.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn counts_beyond_32_bits_are_refused_not_truncated() {
+    bounded(async {
+        let cluster = Cluster::start(1, 1, &[]).await;
+        let mut c = cluster.client().await;
+        const HIGH: u64 = 1 << 32;
+        let base = || pb::JobSpec::from(&valid());
+        let ring = || pb::JobSpec::from(&two_island_ring());
+        type Edit = Box<dyn Fn(&mut pb::JobSpec)>;
+        let cases: Vec<(pb::JobSpec, Edit, &str, &str)> = vec![
+            (
+                base(),
+                Box::new(|s| s.stop.as_mut().expect("stop").generations = HIGH + 5),
+                "stop.generations",
+                "must be <= 1000000 (--max-generations), got 4294967301",
+            ),
+            (
+                base(),
+                Box::new(|s| {
+                    s.archipelago.as_mut().expect("archipelago").islands[0].population = HIGH + 24
+                }),
+                "archipelago.islands[0].population",
+                "must be <= 10000 (--max-population), got 4294967320",
+            ),
+            (
+                base(),
+                Box::new(|s| {
+                    if let Some(pb::problem_spec::Kind::Benchmark(b)) =
+                        &mut s.problem.as_mut().expect("problem").kind
+                    {
+                        b.dim = HIGH + 30;
+                    }
+                }),
+                "problem.benchmark.dim",
+                "must be <= 10000 (--max-dimension), got 4294967326",
+            ),
+            (
+                ring(),
+                Box::new(|s| {
+                    let m = s.archipelago.as_mut().expect("archipelago");
+                    m.migration.as_mut().expect("migration").migrants = HIGH + 2;
+                }),
+                "archipelago.migration.migrants",
+                "must be <= 4294967295, got 4294967298",
+            ),
+            (
+                ring(),
+                Box::new(|s| {
+                    let m = s.archipelago.as_mut().expect("archipelago");
+                    m.migration.as_mut().expect("migration").interval = HIGH + 2;
+                }),
+                "archipelago.migration.interval",
+                "must be <= 4294967295, got 4294967298",
+            ),
+            (
+                ring(),
+                Box::new(|s| {
+                    let a = s.archipelago.as_mut().expect("archipelago");
+                    a.topology = pb::Topology::FreeForm as i32;
+                    a.edges = vec![pb::Edge {
+                        source: 0,
+                        destination: HIGH + 1,
+                        weight: 1.0,
+                    }];
+                }),
+                "archipelago.edges[0].destination",
+                "island 4294967297 does not exist (2 islands)",
+            ),
+            (
+                base(),
+                Box::new(|s| {
+                    let objectives = vec!["f1".to_string(), "f2".to_string()];
+                    s.stages = vec![
+                        pb::Stage {
+                            start_generation: 0,
+                            objectives: objectives.clone(),
+                            ..Default::default()
+                        },
+                        pb::Stage {
+                            start_generation: HIGH + 2,
+                            objectives,
+                            ..Default::default()
+                        },
+                    ];
+                }),
+                "stages[1].start_generation",
+                "must be <= 4294967295, got 4294967298",
+            ),
+        ];
+        for (mut spec, edit, field, needle) in cases {
+            edit(&mut spec);
+            assert_refused(
+                submit(&mut c, spec, "").await,
+                Code::InvalidArgument,
+                field,
+                needle,
+            );
+        }
+        let workers = |ws: pb::ListWorkersResponse| ws.workers.len();
+        let before = workers(
+            c.list_workers(pb::ListWorkersRequest {})
+                .await
+                .expect("workers")
+                .into_inner(),
+        );
+        assert_refused(
+            c.register_worker(pb::RegisterWorkerRequest {
+                address: "http://127.0.0.1:9".into(),
+                threads: HIGH + 1,
+            })
+            .await,
+            Code::InvalidArgument,
+            "threads",
+            "must be <= 4294967295, got 4294967297",
+        );
+        let after = workers(
+            c.list_workers(pb::ListWorkersRequest {})
+                .await
+                .expect("workers")
+                .into_inner(),
+        );
+        assert_eq!(after, before, "the refused registration was added");
+        // The coordinator keeps serving: a valid small job runs to completion.
+        let (r, _) = run_job(&mut c, &valid(), |_| {}).await;
+        assert_eq!(r.state, pb::JobState::Succeeded as i32, "{}", r.message);
+        assert_eq!(r.generations, 5);
     })
     .await
 }

@@ -109,8 +109,9 @@ impl EvaluatorService {
         {
             return Ok(p.clone());
         }
-        let spec =
-            ProblemSpec::try_from(spec).map_err(|e| Status::invalid_argument(e.to_string()))?;
+        // Counts beyond u32 (the proto's are uint64) are refused in the words of the cap.
+        let spec = ProblemSpec::from_pb(spec, Some(self.max_dimension))
+            .map_err(|e| Status::invalid_argument(e.to_string()))?;
         spec.check_dimension(self.max_dimension)
             .map_err(|(field, message)| Status::invalid_argument(format!("{field}: {message}")))?;
         let p = build_problem(&spec).map_err(|e| Status::invalid_argument(e.to_string()))?;
@@ -264,7 +265,7 @@ fn backoff(n: u32, address: &str) -> Duration {
 async fn registration(
     upstream: Upstream,
     advertise: String,
-    threads: u32,
+    threads: u64,
     mut stop: tokio::sync::watch::Receiver<bool>,
 ) {
     let coordinator = upstream.url.clone();
@@ -405,7 +406,7 @@ async fn main() -> anyhow::Result<()> {
                 tls: upstream_tls.clone(),
             },
             advertise.clone(),
-            threads as u32,
+            threads as u64,
             stop_rx,
         ))
     });

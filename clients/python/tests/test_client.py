@@ -209,6 +209,20 @@ def test_bad_spec_is_refused_naming_the_field(client):
     assert e2.value.field == "stop.generation"
 
 
+def test_counts_beyond_32_bits_are_refused_not_truncated(client):
+    """The request-side counts are uint64 (issue #27 item 6): the stubs accept 2^32 + 5 (with
+    uint32 fields protobuf refused it here, and a client that sent it anyway had it read as 5),
+    and the coordinator refuses it naming the field and the cap."""
+    spec = job_from_dict(small_zdt1())
+    spec.stop.generations = 2**32 + 5
+    with pytest.raises(grpc.RpcError) as e:
+        client.submit(spec)
+    assert e.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert e.value.details().startswith(
+        "stop.generations: must be <= 1000000 (--max-generations), got 4294967301"
+    ), e.value.details()
+
+
 def test_unknown_job_is_not_found(client):
     with pytest.raises(grpc.RpcError) as e:
         client.result("job-9999")

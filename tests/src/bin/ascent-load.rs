@@ -198,7 +198,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 struct JobRun {
     name: String,
-    population: u32,
+    population: u64,
     generations: u32,
     evaluations: u64,
     state: i32,
