@@ -11,6 +11,10 @@
 //! - `error`: fails the call (the handler panics, so the call ends with an error and the
 //!   process keeps serving).
 //!
+//! A rule `delay-ms=N` makes every non-empty batch take N ms longer (an asynchronous sleep
+//! before it is evaluated, as a slow simulator would, without using a CPU): the pace of a job
+//! is then set by the delay, not by the machine's load (tests/tests/netns.rs).
+//!
 //! Example: `ASCENT_WORKER_FAULTS=abort-if-x0-below=0.001`. An invalid value ends the worker
 //! with exit status 2 and a message at its first batch.
 
@@ -21,6 +25,8 @@ enum Action {
     Abort,
     Hang,
     Error,
+    /// `delay-ms=N`: every non-empty batch waits N ms (never "fires" as a poison rule).
+    Delay(u64),
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -43,10 +49,17 @@ fn parse(text: &str) -> Result<Vec<Rule>, FaultsError> {
         .map(|r| {
             let bad = || {
                 FaultsError::Rule(format!(
-                    "ASCENT_WORKER_FAULTS: rule `{r}` is not ACTION-if-x0-below=T with ACTION one of abort, hang, error and T a finite number"
+                    "ASCENT_WORKER_FAULTS: rule `{r}` is not ACTION-if-x0-below=T with ACTION one of abort, hang, error and T a finite number, or delay-ms=N with N a whole number of milliseconds"
                 ))
             };
             let (name, value) = r.split_once('=').ok_or_else(bad)?;
+            if name.trim() == "delay-ms" {
+                let ms: u64 = value.trim().parse().map_err(|_| bad())?;
+                return Ok(Rule {
+                    action: Action::Delay(ms),
+                    x0_below: f64::NAN,
+                });
+            }
             let action = match name.trim() {
                 "abort-if-x0-below" => Action::Abort,
                 "hang-if-x0-below" => Action::Hang,
@@ -79,13 +92,33 @@ fn rules() -> &'static [Rule] {
     })
 }
 
-/// The first rule that fires for this batch.
+/// The first rule that fires for this batch (delays never do).
 fn fires(rules: &[Rule], xs: &[Vec<f64>]) -> Option<Action> {
     rules.iter().find_map(|r| {
+        if matches!(r.action, Action::Delay(_)) {
+            return None;
+        }
         xs.iter()
             .any(|x| x.first().is_some_and(|&x0| x0 < r.x0_below))
             .then_some(r.action)
     })
+}
+
+/// The added time of a batch of `n` vectors: the sum of the `delay-ms` rules (none for an
+/// empty batch, such as the coordinator's probes).
+pub fn batch_delay(n: usize) -> Option<std::time::Duration> {
+    delay_of(rules(), n)
+}
+
+fn delay_of(rules: &[Rule], n: usize) -> Option<std::time::Duration> {
+    let ms: u64 = rules
+        .iter()
+        .map(|r| match r.action {
+            Action::Delay(ms) => ms,
+            _ => 0,
+        })
+        .sum();
+    (n > 0 && ms > 0).then(|| std::time::Duration::from_millis(ms))
 }
 
 /// Called with every batch before it is evaluated. With no fault configured it does nothing.
@@ -110,6 +143,7 @@ pub fn before_batch(xs: &[Vec<f64>]) {
             // A panic ends this call with an error; the server keeps serving.
             panic!("ASCENT_WORKER_FAULTS: poison vector in batch: failing the call");
         }
+        Some(Action::Delay(_)) => {}
     }
 }
 
@@ -138,6 +172,14 @@ mod tests {
         assert_eq!(fires(&r, &[vec![0.2], vec![0.0005]]), Some(Action::Abort));
         assert_eq!(fires(&r, &[vec![]]), None);
         assert_eq!(parse("").expect("empty"), vec![]);
+        // A delay applies to every non-empty batch and never fires as a poison rule.
+        let d = parse("delay-ms=40, error-if-x0-below=0.5").expect("parse");
+        assert_eq!(d[0].action, Action::Delay(40));
+        assert_eq!(fires(&d, &[vec![0.7]]), None);
+        assert_eq!(fires(&d, &[vec![0.2]]), Some(Action::Error));
+        assert_eq!(delay_of(&d, 3), Some(std::time::Duration::from_millis(40)));
+        assert_eq!(delay_of(&d, 0), None);
+        assert_eq!(delay_of(&r, 3), None);
     }
 
     #[test]
@@ -147,6 +189,8 @@ mod tests {
             "explode-if-x0-below=1",
             "hang-if-x0-below=x",
             "error-if-x0-below=NaN",
+            "delay-ms=-1",
+            "delay-ms=0.5",
         ] {
             let e = parse(bad).expect_err(bad);
             let FaultsError::Rule(m) = e;

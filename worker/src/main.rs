@@ -192,6 +192,9 @@ impl Evaluator for EvaluatorService {
         let p = self.problem(problem)?;
         let xs: Vec<Vec<f64>> = xs.into_iter().map(|v| v.values).collect();
         faults::before_batch(&xs);
+        if let Some(d) = faults::batch_delay(xs.len()) {
+            tokio::time::sleep(d).await;
+        }
         let threads = self.threads;
         let t0 = Instant::now();
         let n = xs.len();
