@@ -7,6 +7,9 @@
 //! lines such as `health on ADDR`), [`ClientAuth`] and [`connect_auth`] (token from
 //! `ASCENT_TOKEN` / `ASCENT_TOKEN_FILE` with [`ClientAuth::from_env`], TLS CA and client
 //! certificate). [`connect`] stays a plain, token-less client.
+//!
+//! Several hosts: [`netns::Net`] makes network namespaces connected by a bridge and starts the
+//! binaries inside them (`ip netns exec`); [`result_hash`] fingerprints a job result.
 
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
@@ -21,6 +24,7 @@ use tonic::transport::Channel;
 pub use ascent_net::AuthChannel;
 pub use specs::zdt1_toml;
 
+pub mod netns;
 pub mod specs;
 
 /// `target/<profile>`: the directory of the test executable's `deps/` parent.
@@ -151,11 +155,21 @@ impl Proc {
         lines: usize,
     ) -> (Proc, Vec<String>) {
         let log = std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into());
-        let mut child = command(name, &log, envs)
+        Self::spawn_cmd(command(name, &log, envs), name, args, lines)
+    }
+
+    /// [`Proc::spawn_with`] of a prepared command (e.g. [`netns::Net::command`]: the binary
+    /// inside a network namespace). Its stderr is the command's (inherited unless set).
+    pub fn spawn_cmd(
+        mut cmd: Command,
+        name: &str,
+        args: &[String],
+        lines: usize,
+    ) -> (Proc, Vec<String>) {
+        let mut child = cmd
             .args(args)
             .arg("--print-address")
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
             .spawn()
             .unwrap_or_else(|e| panic!("start {name}: {e}"));
         let out = child.stdout.take().expect("stdout");
@@ -521,6 +535,30 @@ where
         .expect("result")
         .into_inner();
     (result, events)
+}
+
+/// SHA-256 (hex) of everything in a job result that the spec and seed determine: the result
+/// with the fields of this particular run cleared (job id, wall and coordinator times, run
+/// directory, message, dispatch statistics, restart counters), prost-encoded (deterministic:
+/// maps are ordered). Two runs of a reproducible job have the same hash exactly when their
+/// populations, fronts (every bit of x, f and raw), migration logs, hypervolume histories,
+/// evaluation counts, shrinks, verifications and quarantine lists are identical.
+pub fn result_hash(r: &pb::JobResult) -> String {
+    use prost::Message;
+    use sha2::Digest;
+    let mut r = r.clone();
+    r.job_id.clear();
+    r.wall_time_s = 0.0;
+    r.run_dir.clear();
+    r.message.clear();
+    r.coordinator_time_s = 0.0;
+    r.dispatch = None;
+    r.restarts = 0;
+    r.resumed_from_generation = 0;
+    sha2::Sha256::digest(r.encode_to_vec())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// Parses a TOML job spec (panics on error: test input).
