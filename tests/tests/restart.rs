@@ -326,14 +326,16 @@ async fn kill_resume_compare(spec: JobSpec, kill_at: u32) -> pb::JobResult {
     // finish between the check and the kill, the workers are paused (SIGSTOP) first; the
     // job's state is then asked for, the coordinator killed, and the workers resumed.
     signal_all(&s.workers, "-STOP");
-    let state = c
+    let summary = c
         .get_job(pb::JobId { job_id: id.clone() })
         .await
         .expect("get job")
         .into_inner()
         .summary
-        .expect("summary")
-        .state;
+        .expect("summary");
+    // The generation reached at the kill: the job may have gone past `kill_at` between the
+    // event and the pause (the stream lags on a loaded machine).
+    let (state, gen_at_kill) = (summary.state, summary.generation);
     s.coordinator.kill();
     signal_all(&s.workers, "-CONT");
     assert!(
@@ -351,10 +353,10 @@ async fn kill_resume_compare(spec: JobSpec, kill_at: u32) -> pb::JobResult {
     assert_same_run(&resumed, &clean);
     assert_eq!(resumed.restarts, 1, "{}", resumed.message);
     // Checkpoints are written in the background and skipped while one is in flight, so the
-    // last one written may be a few generations before the kill.
+    // last one written may be a few generations before the kill, never after it.
     assert!(
-        resumed.resumed_from_generation <= kill_at + 1,
-        "resumed from {}",
+        resumed.resumed_from_generation <= gen_at_kill + 1,
+        "resumed from {}, killed at generation {gen_at_kill}",
         resumed.resumed_from_generation
     );
     eprintln!(
