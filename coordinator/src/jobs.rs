@@ -4,7 +4,7 @@
 //! The coordinator never evaluates a decision vector itself: with no worker it waits.
 
 use crate::algo::{self, Algorithm, Individual};
-use crate::archipelago::{self as arch, IslandRun, MigrationRecord, Migrator};
+use crate::archipelago::{self as arch, Boundary, IslandRun, MigrationRecord, Migrator, Run};
 use crate::checkpoint::{self as ckpt, Checkpoint};
 use crate::dispatch::{DispatchError, DispatchOptions, EvalOutcome, WorkerPool};
 use crate::error::Error;
@@ -18,9 +18,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use tokio::sync::{broadcast, watch};
 
-/// Raw value given to every entry of a vector whose evaluation failed (finite, so that the
-/// algorithms can rank it last).
-pub const FAILED_RAW_VALUE: f64 = 1.0e20;
+pub use crate::archipelago::{union_front, FAILED_RAW_VALUE};
 
 /// File of a job's run directory holding the client's idempotency key.
 pub const CLIENT_JOB_ID_FILE: &str = "client_job_id";
@@ -463,29 +461,6 @@ fn automatic_reference(front: &[Vec<f64>], n_obj: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The result front of a set of islands: the non-dominated members of the union of the
-/// islands' fronts (population ∪ archive), in island order.
-pub fn union_front(algos: &[&dyn Algorithm]) -> Vec<(usize, Individual)> {
-    let mut all: Vec<(usize, Individual)> = Vec::new();
-    for (i, a) in algos.iter().enumerate() {
-        for ind in a.front() {
-            all.push((i, ind));
-        }
-    }
-    let inds: Vec<Individual> = all.iter().map(|(_, x)| x.clone()).collect();
-    let nd = algo::pareto::non_dominated(&inds);
-    // Map back to islands, in order (first occurrence wins).
-    let mut out = Vec::with_capacity(nd.len());
-    let mut used = vec![false; all.len()];
-    for ind in nd {
-        if let Some(p) = (0..all.len()).find(|&k| !used[k] && all[k].1 == ind) {
-            used[p] = true;
-            out.push((all[p].0, ind));
-        }
-    }
-    out
-}
-
 /// Hypervolume of a front against a reference point; points not dominating the reference
 /// point contribute nothing.
 pub fn front_hypervolume(front: &[Vec<f64>], reference: &[f64]) -> f64 {
@@ -563,7 +538,6 @@ struct Loop {
     reference: Vec<f64>,
     /// Time spent waiting for workers (s).
     dispatch_time_s: f64,
-    migrator: Migrator,
     /// Every migration so far.
     migrations: Vec<MigrationRecord>,
     /// Migrations of the last barrier, for the next event.
@@ -647,36 +621,28 @@ impl Loop {
         self.job.publish(ev, &self.rundir);
     }
 
-    fn reference_for_stage(&self, islands: &[IslandRun]) -> Vec<f64> {
+    /// The hypervolume reference point of the current stage: the spec's in the last stage if
+    /// it gives one, else [`automatic_reference`] of `front` (the result front when the stage
+    /// started).
+    fn reference_for_stage(&self, front: &[(usize, Individual)]) -> Vec<f64> {
         let last = self.valid.stages.len() - 1;
         if self.stage == last && !self.valid.spec.reference_point.is_empty() {
             return self.valid.spec.reference_point.clone();
         }
-        let algos: Vec<&dyn Algorithm> = islands.iter().map(|i| i.algo.as_ref()).collect();
-        let front: Vec<Vec<f64>> = union_front(&algos).into_iter().map(|(_, i)| i.f).collect();
+        let front: Vec<Vec<f64>> = front.iter().map(|(_, i)| i.f.clone()).collect();
         automatic_reference(&front, self.valid.stages[self.stage].exprs.len())
     }
 
-    /// Evaluates one round of asks (every island that has not completed `target` generations).
-    /// `generation` is the generation the batch works on (0 = the initial population), as
-    /// recorded for quarantined vectors.
-    async fn round(
-        &mut self,
-        islands: &mut [IslandRun],
-        target: Option<u64>,
-        generation: u64,
-    ) -> Result<(), Stop> {
-        let mut asked: Vec<(usize, Vec<Vec<f64>>)> = Vec::new();
-        for (i, isl) in islands.iter_mut().enumerate() {
-            let behind = match target {
-                None => true,
-                Some(t) => isl.algo.generation() < t,
-            };
-            if behind {
-                asked.push((i, isl.algo.ask()));
-            }
-        }
-        let all: Vec<Vec<f64>> = asked.iter().flat_map(|(_, b)| b.iter().cloned()).collect();
+    /// Evaluates one round of the run's asks ([`Run::ask`]) on the workers and tells the
+    /// outcomes; returns the boundary when the round finished one.
+    async fn round(&mut self, run: &mut Run) -> Result<Option<Boundary>, Stop> {
+        let Some(asks) = run.ask() else {
+            return Err(Stop::Failed(
+                "internal: the run has no round left to ask".into(),
+            ));
+        };
+        let generation = asks.generation;
+        let all: Vec<Vec<f64>> = asks.vectors().cloned().collect();
         let t0 = Instant::now();
         let job = self.job.clone();
         let rundir = self.rundir.clone();
@@ -722,20 +688,21 @@ impl Loop {
             })?;
         self.dispatch_time_s += t0.elapsed().as_secs_f64();
         let mut outcomes = outcomes.into_iter();
-        for (i, batch) in asked {
-            let mut out = Vec::with_capacity(batch.len());
-            for x in &batch {
+        let mut raw = Vec::with_capacity(all.len());
+        for (i, batch) in &asks.batches {
+            for x in batch {
                 let o = outcomes
                     .next()
                     .unwrap_or_else(|| EvalOutcome::Err("no outcome for the vector".into()));
-                out.push(self.outcome_raw(o, i, generation, x)?);
+                raw.push(self.outcome_raw(o, *i, generation, x)?);
             }
-            self.evaluations += out.len() as u64;
-            let exprs = &self.valid.stages[self.stage].exprs;
-            arch::tell_raw(&mut islands[i], batch, out, exprs)
-                .map_err(|e| Stop::Failed(format!("island {i}: tell: {e}")))?;
         }
-        Ok(())
+        self.evaluations += raw.len() as u64;
+        let boundary = run
+            .tell(asks, raw)
+            .map_err(|e| Stop::Failed(e.to_string()))?;
+        self.stage = run.stage();
+        Ok(boundary)
     }
 
     /// The raw vector of one dispatch outcome: a failed evaluation gets the penalty vector
@@ -815,7 +782,7 @@ impl Loop {
     /// boundary is skipped (counted), so the loop never waits for the disk and at most one
     /// write is pending; a resume then starts from the last checkpoint written.
     /// The caller has checked ([`Loop::collect_checkpoint`]) that no write is in flight.
-    fn checkpoint(&mut self, islands: &[IslandRun], completed: u64) {
+    fn checkpoint(&mut self, run: &Run, completed: u64) {
         let t0 = Instant::now();
         let ck = Checkpoint {
             format_version: ckpt::FORMAT_VERSION,
@@ -829,8 +796,12 @@ impl Loop {
             dispatch_time_s: self.dispatch_time_s,
             restarts: self.restarts,
             reference: self.reference.clone(),
-            islands: islands.iter().map(ckpt::IslandCheckpoint::of).collect(),
-            migrator: self.migrator.state(),
+            islands: run
+                .islands()
+                .iter()
+                .map(ckpt::IslandCheckpoint::of)
+                .collect(),
+            migrator: run.migrator().state(),
             migrations: self.migrations.clone(),
             hypervolume_history: self
                 .hypervolume_history
@@ -857,9 +828,9 @@ impl Loop {
         }));
     }
 
-    /// Restores a checkpoint into the loop; returns the islands and the generation to continue
-    /// after.
-    fn restore(&mut self, ck: Checkpoint) -> Result<(Vec<IslandRun>, u64), String> {
+    /// Restores a checkpoint into the loop; returns the run, resumed at the boundary after the
+    /// checkpoint's generation, and that generation.
+    fn restore(&mut self, ck: Checkpoint) -> Result<(Run, u64), String> {
         let path = self
             .rundir
             .path()
@@ -867,8 +838,9 @@ impl Loop {
             .display()
             .to_string();
         let islands = ck.islands(&self.valid, &path).map_err(|e| e.to_string())?;
-        self.migrator
-            .restore_state(ck.migrator, &self.valid, ck.stage)
+        let mut migrator = Migrator::new(self.valid.archipelago.clone(), self.valid.spec.seed);
+        migrator
+            .restore_state(ck.migrator, &self.valid.stages, ck.stage)
             .map_err(|e| format!("checkpoint {path}: {e}"))?;
         self.stage = ck.stage;
         self.evaluations = ck.evaluations;
@@ -884,12 +856,14 @@ impl Loop {
         self.hypervolume_history = ck.hypervolume_history.iter().map(ckpt::hv_to_pb).collect();
         self.quarantined = ck.quarantined.iter().map(ckpt::quarantined_to_pb).collect();
         self.shrinks = ck.shrinks.iter().map(ckpt::shrink_to_pb).collect();
-        Ok((islands, ck.generation))
-    }
-
-    /// Re-scores every island with the current stage's objectives (no re-evaluation).
-    fn switch_stage(&mut self, islands: &mut [IslandRun]) -> Result<(), Stop> {
-        arch::switch_stage(islands, &self.valid.stages[self.stage].exprs).map_err(Stop::Failed)
+        let run = Run::resume(
+            self.valid.plan(),
+            islands,
+            migrator,
+            ck.stage,
+            ck.generation,
+        );
+        Ok((run, ck.generation))
     }
 
     /// Raw vectors of an island's dispatch outcomes ([`Loop::outcome_raw`]).
@@ -911,7 +885,7 @@ impl Loop {
     /// one returned; migration happens per island through the database of deposits
     /// ([`Migrator::migrate_one`]). One event per generation completed by every island. The
     /// result depends on timing: not reproducible. Single stage only (validated).
-    async fn run_async(&mut self, islands: &mut [IslandRun]) -> Stop {
+    async fn run_async(&mut self, run: &mut Run) -> Stop {
         let stop = self.valid.spec.stop.clone();
         let generations = u64::from(stop.generations);
         self.event(
@@ -920,10 +894,12 @@ impl Loop {
             None,
             "started (async mode: not reproducible)".into(),
         );
-        if let Err(s) = self.round(islands, None, 0).await {
+        if let Err(s) = self.round(run).await {
             return s;
         }
-        self.reference = self.reference_for_stage(islands);
+        self.reference = self.reference_for_stage(&run.front());
+        // From here on the islands run on their own: async mode is not a generation loop.
+        let (islands, migrator) = run.parts_mut();
         let m = metrics(islands, &self.reference);
         self.hypervolume_history.push(pb::HypervolumeSample {
             generation: 0,
@@ -1008,8 +984,8 @@ impl Loop {
                 continue;
             }
             let g = islands[i].algo.generation();
-            if g > before && self.migrator.due(g, generations) {
-                match arch::migrate_island_async(&mut self.migrator, islands, &mut raw_db, i, g) {
+            if g > before && migrator.due(g, generations) {
+                match arch::migrate_island_async(migrator, islands, &mut raw_db, i, g) {
                     Ok(log) => {
                         self.migrations.extend_from_slice(&log);
                         self.fresh_migrations.extend_from_slice(&log);
@@ -1058,12 +1034,14 @@ impl Loop {
         ending.unwrap_or_else(|| Stop::Done(format!("{generations} generations (async mode)")))
     }
 
-    /// The sync loop. With `resumed = Some(g)` the islands and the loop's state come from
-    /// the checkpoint of the boundary after generation `g` (its event and hypervolume sample
-    /// were already made), else from scratch.
-    async fn run(&mut self, islands: &mut [IslandRun], resumed: Option<u64>) -> Stop {
+    /// The sync loop: drives the [`Run`] round by round, and at every boundary makes the
+    /// event and hypervolume sample, checks the stop rules and cancellation, and checkpoints.
+    /// With `resumed = Some(g)` the run and the loop's state come from the checkpoint of the
+    /// boundary after generation `g` (its event and hypervolume sample were already made),
+    /// else from scratch.
+    async fn run(&mut self, run: &mut Run, resumed: Option<u64>) -> Stop {
         if self.valid.archipelago.asynchronous {
-            return self.run_async(islands).await;
+            return self.run_async(run).await;
         }
         let stop = self.valid.spec.stop.clone();
         let generations = u64::from(stop.generations);
@@ -1072,7 +1050,7 @@ impl Loop {
         if let Some(g) = resumed {
             completed = g;
             sample = false;
-            let m = metrics(islands, &self.reference);
+            let m = metrics(run.islands(), &self.reference);
             let msg = format!(
                 "resumed from the checkpoint of generation {g} after a coordinator restart (restart {})",
                 self.restarts
@@ -1087,15 +1065,15 @@ impl Loop {
             };
             self.event(pb::JobState::Running, 0, None, msg.into());
             // Initial populations.
-            if let Err(s) = self.round(islands, None, 0).await {
+            if let Err(s) = self.round(run).await {
                 return s;
             }
-            self.reference = self.reference_for_stage(islands);
+            self.reference = self.reference_for_stage(&run.front());
             completed = 0;
         }
         loop {
             if sample {
-                let m = metrics(islands, &self.reference);
+                let m = metrics(run.islands(), &self.reference);
                 self.hypervolume_history.push(pb::HypervolumeSample {
                     generation: completed as u32,
                     stage: self.stage as u32,
@@ -1123,58 +1101,37 @@ impl Loop {
                 return Stop::Cancelled;
             }
             if self.collect_checkpoint(false).await {
-                self.checkpoint(islands, completed);
+                self.checkpoint(run, completed);
             } else {
                 self.ck_skipped += 1;
             }
-            let target = completed + 1;
-            while islands.iter().any(|i| i.algo.generation() < target) {
-                if let Err(s) = self.round(islands, Some(target), target).await {
-                    return s;
+            // One generation, through its boundary (stage switch, shrink round, migration).
+            let boundary = loop {
+                match self.round(run).await {
+                    Ok(Some(b)) => break b,
+                    Ok(None) => {}
+                    Err(s) => return s,
                 }
-            }
-            completed = target;
-            let st = self.valid.stage_at(completed);
-            if st != self.stage {
-                let prev = self.stage;
-                self.stage = st;
-                if let Err(s) = self.switch_stage(islands) {
-                    return s;
-                }
-                let shrunk = match arch::apply_shrink(islands, &self.valid, prev, st) {
-                    Ok(m) => m,
-                    Err(e) => return Stop::Failed(e),
-                };
-                if let Some(sh) = &shrunk {
+            };
+            completed = boundary.generation;
+            if let Some(start) = boundary.stage_start {
+                let st = start.stage;
+                if let Some(sh) = &start.shrunk {
                     self.shrinks.push(shrink_to_pb(&sh.record, completed));
-                    // Evaluate the re-initialised slots before any migration.
-                    if let Err(s) = self.round(islands, None, completed).await {
-                        return s;
-                    }
                 }
-                if let Some(m) = &self.valid.stages[st].migration {
-                    self.migrator.set_policy(m.clone());
-                }
-                self.reference = self.reference_for_stage(islands);
+                self.reference = self.reference_for_stage(&start.front);
                 let mut msg = format!(
                     "stage {st}: objectives {:?} from generation {completed}",
                     self.valid.stages[st].names
                 );
-                if let Some(sh) = shrunk {
+                if let Some(sh) = start.shrunk {
                     msg = format!("{msg}; {}", sh.message);
                 }
                 tracing::info!(job = %self.job.id, "{msg}");
                 self.event(pb::JobState::Running, completed, None, msg);
             }
-            if self.migrator.due(completed, generations) {
-                match arch::migrate_islands(&mut self.migrator, islands, completed) {
-                    Ok(log) => {
-                        self.migrations.extend_from_slice(&log);
-                        self.fresh_migrations = log;
-                    }
-                    Err(e) => return Stop::Failed(e),
-                }
-            }
+            self.migrations.extend_from_slice(&boundary.migrations);
+            self.fresh_migrations = boundary.migrations;
         }
     }
 
@@ -1464,8 +1421,8 @@ async fn run_job(
 ) {
     dopts.n_raw = valid.info.raw_names.len();
     dopts.stats = Arc::new(crate::dispatch::DispatchStats::default());
-    let mut islands = match arch::build_islands(&valid) {
-        Ok(i) => i,
+    let mut run = match Run::new(valid.plan()) {
+        Ok(r) => r,
         Err(e) => {
             // Validation built the same algorithms; this cannot differ, but never panic.
             let ev = pb::ProgressEvent {
@@ -1478,7 +1435,6 @@ async fn run_job(
             return;
         }
     };
-    let migrator = Migrator::new(valid.archipelago.clone(), valid.spec.seed);
     let spec_hash = ckpt::spec_hash(&valid.spec);
     let mut lp = Loop {
         job: job.clone(),
@@ -1493,7 +1449,6 @@ async fn run_job(
         stage: 0,
         reference: vec![],
         dispatch_time_s: 0.0,
-        migrator,
         migrations: Vec::new(),
         fresh_migrations: Vec::new(),
         hypervolume_history: Vec::new(),
@@ -1527,8 +1482,8 @@ async fn run_job(
                 lp.restarts = 1;
             } else {
                 match lp.restore(*ck) {
-                    Ok((isl, g)) => {
-                        islands = isl;
+                    Ok((r, g)) => {
+                        run = r;
                         resumed = Some(g);
                     }
                     Err(e) => {
@@ -1551,7 +1506,8 @@ async fn run_job(
             }
         }
     }
-    let mut stop = lp.run(&mut islands, resumed).await;
+    let mut stop = lp.run(&mut run, resumed).await;
+    let islands = run.into_islands();
     if matches!(stop, Stop::Done(_)) {
         lp.event(
             pb::JobState::Running,
@@ -1667,7 +1623,6 @@ mod tests {
             events,
             cancel,
         });
-        let migrator = Migrator::new(valid.archipelago.clone(), 0);
         Loop {
             job,
             spec_hash: ckpt::spec_hash(&valid.spec),
@@ -1682,7 +1637,6 @@ mod tests {
             stage: 0,
             reference: vec![],
             dispatch_time_s: 0.0,
-            migrator,
             migrations: vec![],
             fresh_migrations: vec![],
             hypervolume_history: vec![],

@@ -8,7 +8,7 @@
 //! gRPC service ([`server`]). Problem building is the `ascent-problems` crate (re-exported in
 //! [`problem`], [`ascent_problem`] and [`spec`]); tokens, TLS and serving are `ascent-net`.
 
-pub mod algo;
+pub use ascent_moo::algo;
 pub mod archipelago;
 pub mod ascent_problem;
 pub mod checkpoint;
@@ -16,7 +16,7 @@ pub mod dispatch;
 pub mod error;
 pub mod jobs;
 pub mod limits;
-pub mod objective;
+pub use ascent_moo::objective;
 pub mod problem;
 pub mod rundir;
 pub mod server;

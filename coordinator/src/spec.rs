@@ -6,10 +6,15 @@
 use crate::algo::{self, AlgorithmSpec};
 use crate::objective::ObjectiveExpr;
 use crate::problem::{self, ProblemInfo};
+use ascent_moo::algo::{MigrationRate, ReplacementPolicy, SelectionPolicy};
+pub use ascent_moo::archipelago::{island_seed, Shrink, ShrinkMode, Topology};
+use ascent_moo::archipelago::{
+    topology_edges, ArchConfig, Edge, IslandPlan, MigrantHandling, MigrationConfig, MigrationType,
+    Stage,
+};
+use ascent_moo::Plan;
 use ascent_problems::spec::narrow;
 use ascent_proto::pb;
-use rand::{RngCore, SeedableRng};
-use rand_chacha::ChaCha20Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -120,7 +125,7 @@ pub struct ArchipelagoSpec {
     pub migration: MigrationSpec,
     /// Edges of a `free-form` topology.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub edges: Vec<crate::archipelago::Edge>,
+    pub edges: Vec<Edge>,
     /// `sync` (default, reproducible) or `async`.
     #[serde(default = "default_mode")]
     pub mode: String,
@@ -142,23 +147,6 @@ pub struct IslandSpec {
     pub population: u32,
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub params: BTreeMap<String, serde_json::Value>,
-}
-
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Topology {
-    /// No migration.
-    #[default]
-    Unconnected,
-    /// One-way ring: island i sends to (i + 1) mod n.
-    Ring,
-    FullyConnected,
-    /// Two-way ring: island i sends to (i + 1) mod n and (i - 1) mod n.
-    RingTwoWay,
-    /// Island 0 is the hub, edges both ways to every other island.
-    Star,
-    /// The edges listed in `archipelago.edges`.
-    FreeForm,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -233,22 +221,6 @@ fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
 
-/// How a stage's bounds shrink (thesis approach 4).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ShrinkMode {
-    /// Eq 5.49: lb = x - C|x|, ub = x + C|x|.
-    Value,
-    /// Table 7.10: lb = x - C (ub0 - lb0), ub = x + C (ub0 - lb0).
-    Range,
-}
-
-/// A validated bounds shrink of a stage.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Shrink {
-    pub c: f64,
-    pub mode: ShrinkMode,
-}
-
 /// A migration policy that takes over when stage `stage` starts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -271,25 +243,11 @@ pub struct StopSpec {
     pub max_wall_time_s: f64,
 }
 
-/// A validated stage.
-#[derive(Debug, Clone)]
-pub struct ValidStage {
-    pub start_generation: u64,
-    pub names: Vec<String>,
-    pub exprs: Vec<ObjectiveExpr>,
-    /// The migration policy this stage switches to (`None` = unchanged).
-    pub migration: Option<crate::archipelago::MigrationConfig>,
-    /// Bounds shrink when this stage starts (`None` = keep the bounds).
-    pub shrink: Option<Shrink>,
-}
+/// A validated stage (the run's [`Stage`]).
+pub type ValidStage = Stage;
 
-/// A validated island.
-#[derive(Debug, Clone)]
-pub struct ValidIsland {
-    pub algorithm: AlgorithmSpec,
-    pub population: usize,
-    pub seed: u64,
-}
+/// A validated island (the run's [`IslandPlan`]).
+pub type ValidIsland = IslandPlan;
 
 /// A spec that passed [`JobSpec::validate`], with everything the job loop needs.
 #[derive(Debug, Clone)]
@@ -299,7 +257,7 @@ pub struct ValidJob {
     pub info: ProblemInfo,
     pub islands: Vec<ValidIsland>,
     pub stages: Vec<ValidStage>,
-    pub archipelago: crate::archipelago::ArchConfig,
+    pub archipelago: ArchConfig,
     pub on_poison: OnPoison,
 }
 
@@ -311,17 +269,213 @@ impl ValidJob {
             .rposition(|s| s.start_generation <= g)
             .unwrap_or(0)
     }
+
+    /// The plan of its run ([`ascent_moo::Run`]).
+    pub fn plan(&self) -> Plan {
+        Plan {
+            islands: self.islands.clone(),
+            bounds: self.info.bounds.clone(),
+            stages: self.stages.clone(),
+            archipelago: self.archipelago.clone(),
+            seed: self.spec.seed,
+            generations: u64::from(self.spec.stop.generations),
+        }
+    }
 }
 
-/// Seed of island `index` of a job with seed `job_seed`: the `index`-th 64-bit word of a
-/// ChaCha20 stream keyed by the job seed. Never derived from time.
-pub fn island_seed(job_seed: u64, index: usize) -> u64 {
-    let mut rng = ChaCha20Rng::seed_from_u64(job_seed);
-    let mut s = 0;
-    for _ in 0..=index {
-        s = rng.next_u64();
+fn parse_kebab<T: serde::de::DeserializeOwned>(
+    field: &str,
+    value: &str,
+    allowed: &str,
+) -> Result<T, SpecError> {
+    serde_json::from_value(serde_json::Value::String(value.into())).map_err(|_| {
+        err(
+            field,
+            format!("unknown value {value:?}; expected one of {allowed}"),
+        )
+    })
+}
+
+/// Validates the archipelago part of a spec for islands of the given populations. Migration is
+/// enabled exactly when the topology has an edge; then `interval >= 1` and a rate of at least
+/// one individual and at most the smallest source island are required.
+pub fn validate_archipelago(
+    spec: &ArchipelagoSpec,
+    populations: &[usize],
+) -> Result<ArchConfig, SpecError> {
+    let n = populations.len();
+    let m = &spec.migration;
+    let asynchronous = match spec.mode.as_str() {
+        "" | "sync" => false,
+        "async" => true,
+        other => {
+            return Err(err(
+                "archipelago.mode",
+                format!("unknown mode {other:?}; expected \"sync\" or \"async\""),
+            ))
+        }
+    };
+    if spec.topology != Topology::FreeForm && !spec.edges.is_empty() {
+        return Err(err(
+            "archipelago.edges",
+            format!(
+                "edges are only used with topology \"free-form\", not {:?}",
+                spec.topology
+            ),
+        ));
     }
-    s
+    for (k, e) in spec.edges.iter().enumerate() {
+        let f = format!("archipelago.edges[{k}]");
+        if e.source >= n {
+            return Err(err(
+                format!("{f}.source"),
+                format!("island {} does not exist ({n} islands)", e.source),
+            ));
+        }
+        if e.destination >= n {
+            return Err(err(
+                format!("{f}.destination"),
+                format!("island {} does not exist ({n} islands)", e.destination),
+            ));
+        }
+        if e.source == e.destination {
+            return Err(err(
+                format!("{f}.destination"),
+                format!("an island cannot migrate to itself ({})", e.source),
+            ));
+        }
+        if !(e.weight.is_finite() && (0.0..=1.0).contains(&e.weight)) {
+            return Err(err(
+                format!("{f}.weight"),
+                format!(
+                    "must be a migration probability in [0, 1], got {}",
+                    e.weight
+                ),
+            ));
+        }
+        if spec.edges[..k]
+            .iter()
+            .any(|o| o.source == e.source && o.destination == e.destination)
+        {
+            return Err(err(
+                f,
+                format!("duplicate edge {} -> {}", e.source, e.destination),
+            ));
+        }
+    }
+    let edges = topology_edges(spec.topology, n, &spec.edges);
+    if edges.is_empty() {
+        return Ok(ArchConfig {
+            n_islands: n,
+            edges,
+            migration: None,
+            asynchronous,
+        });
+    }
+    if m.interval == 0 {
+        return Err(err(
+            "archipelago.migration.interval",
+            format!(
+                "must be >= 1 with topology {:?} (use topology \"unconnected\" for no migration)",
+                spec.topology
+            ),
+        ));
+    }
+    let selection: SelectionPolicy = parse_kebab(
+        "archipelago.migration.selection",
+        &m.selection,
+        "\"best\", \"best-kill\", \"random\"",
+    )?;
+    let replacement: ReplacementPolicy = parse_kebab(
+        "archipelago.migration.replacement",
+        &m.replacement,
+        "\"worst\", \"fair\", \"random\"",
+    )?;
+    let kind = match m.kind.as_str() {
+        "" | "p2p" => MigrationType::P2p,
+        "broadcast" => MigrationType::Broadcast,
+        other => {
+            return Err(err(
+                "archipelago.migration.type",
+                format!("unknown value {other:?}; expected \"p2p\" or \"broadcast\""),
+            ))
+        }
+    };
+    let handling = match m.handling.as_str() {
+        "" | "preserve" => MigrantHandling::Preserve,
+        "evict" => MigrantHandling::Evict,
+        other => {
+            return Err(err(
+                "archipelago.migration.handling",
+                format!("unknown value {other:?}; expected \"preserve\" or \"evict\""),
+            ))
+        }
+    };
+    let mut sources: Vec<usize> = edges.iter().map(|e| e.source).collect();
+    sources.sort_unstable();
+    sources.dedup();
+    let rate = if m.fraction != 0.0 {
+        if m.migrants != 0 {
+            return Err(err(
+                "archipelago.migration.fraction",
+                "give either migrants (a count) or fraction, not both",
+            ));
+        }
+        if !(m.fraction.is_finite() && m.fraction > 0.0 && m.fraction <= 1.0) {
+            return Err(err(
+                "archipelago.migration.fraction",
+                format!("must be in (0, 1], got {}", m.fraction),
+            ));
+        }
+        let rate = MigrationRate::Fraction(m.fraction);
+        for &s in &sources {
+            if rate.count(populations[s]).unwrap_or(0) == 0 {
+                return Err(err(
+                    "archipelago.migration.fraction",
+                    format!(
+                        "{} of island {s}'s population {} rounds to no migrant",
+                        m.fraction, populations[s]
+                    ),
+                ));
+            }
+        }
+        rate
+    } else {
+        if m.migrants == 0 {
+            return Err(err(
+                "archipelago.migration.migrants",
+                format!(
+                    "must be >= 1 with topology {:?} (or give fraction)",
+                    spec.topology
+                ),
+            ));
+        }
+        for &s in &sources {
+            if m.migrants as usize > populations[s] {
+                return Err(err(
+                    "archipelago.migration.migrants",
+                    format!(
+                        "{} is larger than island {s} (population {})",
+                        m.migrants, populations[s]
+                    ),
+                ));
+            }
+        }
+        MigrationRate::Count(m.migrants as usize)
+    };
+    Ok(ArchConfig {
+        n_islands: n,
+        edges,
+        migration: Some(MigrationConfig {
+            interval: u64::from(m.interval),
+            rate,
+            selection,
+            replacement,
+            kind,
+            handling,
+        }),
+        asynchronous,
+    })
 }
 
 /// Builds an [`AlgorithmSpec`] from a name and a parameter table (JSON form
@@ -548,7 +702,7 @@ impl JobSpec {
             });
         }
         let pops: Vec<usize> = islands.iter().map(|i| i.population).collect();
-        let archipelago = crate::archipelago::validate(arch, &pops)?;
+        let archipelago = validate_archipelago(arch, &pops)?;
         if archipelago.asynchronous && stages.len() > 1 {
             return Err(err(
                 "archipelago.mode",
@@ -589,7 +743,7 @@ impl JobSpec {
             }
             let mut a = arch.clone();
             a.migration = m.clone();
-            let c = crate::archipelago::validate(&a, &pops).map_err(|mut e| {
+            let c = validate_archipelago(&a, &pops).map_err(|mut e| {
                 e.field = e.field.replacen("archipelago.migration", &field, 1);
                 e
             })?;
@@ -1025,7 +1179,7 @@ impl JobSpec {
                              source,
                              destination,
                              weight,
-                         }| crate::archipelago::Edge {
+                         }| Edge {
                             // Out-of-range indices are refused by the topology check, which
                             // names the edge: "island 4294967296 does not exist (2 islands)".
                             source: usize::try_from(source).unwrap_or(usize::MAX),
@@ -1271,7 +1425,7 @@ mod tests {
         let mut s = zdt1_spec();
         s.archipelago.topology = Topology::FreeForm;
         s.archipelago.edges = vec![
-            crate::archipelago::Edge {
+            Edge {
                 source: 0,
                 destination: 0,
                 weight: 1.0,

@@ -9,8 +9,8 @@ mod specs;
 
 use ascent_coordinator::algo::Individual;
 use ascent_coordinator::archipelago::{
-    apply_shrink, build_islands, key, migrate_islands, run_in_process, shrink_centre,
-    shrunk_bounds, switch_stage, tell_raw, IslandRun, Migrator,
+    apply_shrink, key, migrate_islands, run_in_process, shrink_centre, shrunk_bounds, switch_stage,
+    tell_raw, IslandRun, Migrator, Run,
 };
 use ascent_coordinator::checkpoint::{self, Checkpoint, CheckpointError, IslandCheckpoint};
 use ascent_coordinator::objective::compose_all;
@@ -73,47 +73,48 @@ fn step(isl: &mut IslandRun, valid: &ValidJob, stage: usize, eval: &mut Eval) {
     tell_raw(isl, xs, out, &valid.stages[stage].exprs).expect("tell");
 }
 
-fn start(valid: &ValidJob, eval: &mut Eval) -> State {
-    let mut islands = build_islands(valid).expect("islands");
-    for isl in islands.iter_mut() {
-        step(isl, valid, 0, eval);
-    }
-    State {
-        islands,
-        migrator: Migrator::new(valid.archipelago.clone(), valid.spec.seed),
-        stage: 0,
-        migrations: vec![],
+/// Drives `run` (the job loop's [`Run`]) to the boundary after generation `to`.
+fn drive(
+    run: &mut Run,
+    to: u64,
+    eval: &mut Eval,
+    migrations: &mut Vec<ascent_coordinator::archipelago::MigrationRecord>,
+) {
+    while !run.started() || run.completed() < to {
+        let asks = run.ask().expect("a round");
+        let xs: Vec<Vec<f64>> = asks.vectors().cloned().collect();
+        let out = eval(&xs);
+        if let Some(b) = run.tell(asks, out).expect("tell") {
+            migrations.extend(b.migrations);
+        }
     }
 }
 
-/// Generations `from + 1 ..= to` in the job loop's order (as `run_in_process`).
-fn advance(st: &mut State, valid: &ValidJob, from: u64, to: u64, eval: &mut Eval) {
-    let total = u64::from(valid.spec.stop.generations);
-    for g in from + 1..=to {
-        for isl in st.islands.iter_mut() {
-            while isl.algo.generation() < g {
-                step(isl, valid, st.stage, eval);
-            }
-        }
-        let s = valid.stage_at(g);
-        if s != st.stage {
-            let prev = st.stage;
-            st.stage = s;
-            switch_stage(&mut st.islands, &valid.stages[s].exprs).expect("switch");
-            if apply_shrink(&mut st.islands, valid, prev, s)
-                .expect("shrink")
-                .is_some()
-            {
-                for isl in st.islands.iter_mut() {
-                    step(isl, valid, s, eval);
-                }
-            }
-        }
-        if st.migrator.due(g, total) {
-            let log = migrate_islands(&mut st.migrator, &mut st.islands, g).expect("migrate");
-            st.migrations.extend(log);
-        }
+/// The initial populations, through the job loop's [`Run`].
+fn start(valid: &ValidJob, eval: &mut Eval) -> State {
+    let mut run = Run::new(valid.plan()).expect("run");
+    let mut migrations = vec![];
+    drive(&mut run, 0, eval, &mut migrations);
+    let (islands, migrator, stage) = run.into_parts();
+    State {
+        islands,
+        migrator,
+        stage,
+        migrations,
     }
+}
+
+/// Generations `from + 1 ..= to`, through the job loop's [`Run`] resumed at `from`.
+fn advance(st: &mut State, valid: &ValidJob, from: u64, to: u64, eval: &mut Eval) {
+    let islands = std::mem::take(&mut st.islands);
+    let migrator = Migrator::new(valid.archipelago.clone(), valid.spec.seed);
+    let migrator = std::mem::replace(&mut st.migrator, migrator);
+    let mut run = Run::resume(valid.plan(), islands, migrator, st.stage, from);
+    drive(&mut run, to, eval, &mut st.migrations);
+    let (islands, migrator, stage) = run.into_parts();
+    st.islands = islands;
+    st.migrator = migrator;
+    st.stage = stage;
 }
 
 /// Every island's population, archive and raw map as bits.
@@ -230,7 +231,7 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
     let (ci, cx, craw2, cfeas) =
         shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
     switch_stage(&mut st.islands, &valid.stages[1].exprs).expect("switch");
-    let sh = apply_shrink(&mut st.islands, &valid, 0, 1)
+    let sh = apply_shrink(&mut st.islands, &valid.stages, &valid.info.bounds, 0, 1)
         .expect("shrink")
         .expect("stage 1 shrinks");
     let msg = &sh.message;
@@ -355,7 +356,7 @@ fn shrink_centre_without_a_feasible_member_is_the_least_violating() {
     let (_, cx, _, feasible) = shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
     assert!(feasible);
     assert_eq!(cx, all[5 % all.len()].1, "feasible first");
-    let sh = apply_shrink(&mut st.islands, &valid, 0, 1)
+    let sh = apply_shrink(&mut st.islands, &valid.stages, &valid.info.bounds, 0, 1)
         .expect("shrink")
         .expect("stage 1 shrinks");
     assert!(
@@ -375,7 +376,7 @@ fn shrink_runs_are_reproducible() {
         let spec = zdt1_job(c, 8);
         let valid = spec.validate().expect("valid");
         let mut eval = evaluator(&spec);
-        run_in_process(&valid, &mut |xs| eval(xs)).expect("run")
+        run_in_process(valid.plan(), &mut |xs| eval(xs)).expect("run")
     };
     let a = run("shrink_bounds = 0.05");
     let b = run("shrink_bounds = 0.05");
@@ -419,7 +420,7 @@ fn restore(bytes: &[u8], spec: &JobSpec, valid: &ValidJob) -> State {
     let islands = ck.islands(valid, "test").expect("islands");
     let mut migrator = Migrator::new(valid.archipelago.clone(), valid.spec.seed);
     migrator
-        .restore_state(ck.migrator.clone(), valid, ck.stage)
+        .restore_state(ck.migrator.clone(), &valid.stages, ck.stage)
         .expect("migrator");
     State {
         islands,

@@ -26,4 +26,4 @@ pub mod propagation;
 pub mod vehicle;
 pub mod verification;
 
-pub use problem::{Bounds, EvalError, Problem};
+pub use problem::{Bounds, BoundsIssue, EvalError, Problem};

@@ -35,6 +35,24 @@ pub enum EvalError {
     Failed(String),
 }
 
+/// What [`Bounds::issue`] found: the entry (`lower[3]`, `upper`, or empty for the whole set)
+/// and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BoundsIssue {
+    pub entry: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for BoundsIssue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.entry.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.entry, self.message)
+        }
+    }
+}
+
 impl Bounds {
     /// Bounds with every variable in `[lower, upper]`.
     pub fn uniform(dim: usize, lower: f64, upper: f64) -> Self {
@@ -48,36 +66,52 @@ impl Bounds {
         self.lower.len()
     }
 
-    /// Checks lengths, finiteness and `lower <= upper`, naming the offending index.
-    pub fn validate(&self) -> Result<(), EvalError> {
-        if self.lower.is_empty() {
-            return Err(EvalError::InvalidBounds("dimension is 0".into()));
-        }
+    /// The one check of a bound set in the workspace (the simulator's problems, the job
+    /// spec's `problem.bounds`, the bounds an algorithm is built for or restarted within):
+    /// same length, not empty, finite, `lower <= upper`. A fixed variable (`lower == upper`)
+    /// is allowed. `None` when the bounds are valid.
+    pub fn issue(&self) -> Option<BoundsIssue> {
+        let issue = |entry: String, message: String| Some(BoundsIssue { entry, message });
         if self.lower.len() != self.upper.len() {
-            return Err(EvalError::InvalidBounds(format!(
-                "lower has {} entries but upper has {}",
-                self.lower.len(),
-                self.upper.len()
-            )));
+            return issue(
+                "upper".into(),
+                format!(
+                    "has {} entries but lower has {}: the bounds must have the same length",
+                    self.upper.len(),
+                    self.lower.len()
+                ),
+            );
+        }
+        if self.lower.is_empty() {
+            return issue(
+                String::new(),
+                "dimension is 0: lower and upper are empty (omit bounds to use the problem's own)"
+                    .into(),
+            );
         }
         for (i, (&lo, &hi)) in self.lower.iter().zip(&self.upper).enumerate() {
             if !lo.is_finite() {
-                return Err(EvalError::InvalidBounds(format!(
-                    "lower[{i}] is not finite ({lo})"
-                )));
+                return issue(format!("lower[{i}]"), format!("must be finite, got {lo}"));
             }
             if !hi.is_finite() {
-                return Err(EvalError::InvalidBounds(format!(
-                    "upper[{i}] is not finite ({hi})"
-                )));
+                return issue(format!("upper[{i}]"), format!("must be finite, got {hi}"));
             }
             if lo > hi {
-                return Err(EvalError::InvalidBounds(format!(
-                    "lower[{i}] = {lo} is greater than upper[{i}] = {hi}"
-                )));
+                return issue(
+                    format!("lower[{i}]"),
+                    format!("must be <= upper[{i}] = {hi}, got {lo}"),
+                );
             }
         }
-        Ok(())
+        None
+    }
+
+    /// [`Bounds::issue`] as an error.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        match self.issue() {
+            None => Ok(()),
+            Some(i) => Err(EvalError::InvalidBounds(i.to_string())),
+        }
     }
 
     /// Checks a decision vector against these bounds (length, finiteness, containment).

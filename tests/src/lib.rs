@@ -566,77 +566,15 @@ pub fn job(toml: &str) -> ascent_coordinator::spec::JobSpec {
     ascent_coordinator::spec::from_toml(toml).expect("test job spec")
 }
 
-/// Runs `spec` in process, without network: the islands' ask → evaluate → compose → tell loop
-/// with the same seeds, stage switches by `replace_fitness` from the stored raw vectors (no
-/// re-evaluation). Returns the result front's objective and decision vectors (in result
-/// order). Ignores wall-time and evaluation-budget rules.
+/// Runs `spec` in process, without network: the archipelago's one generation loop
+/// ([`ascent_coordinator::archipelago::Run`], through `run_spec_in_process`) with the same
+/// seeds, evaluating with the problem code the workers run. Returns the result front's
+/// objective and decision vectors (in result order). Ignores wall-time and evaluation-budget
+/// rules.
 pub fn direct_run(spec: &ascent_coordinator::spec::JobSpec) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-    use ascent_coordinator::algo::{self, Algorithm};
-    use ascent_coordinator::jobs::{union_front, FAILED_RAW_VALUE};
-    use ascent_coordinator::objective::compose_all;
-    use std::collections::HashMap;
-    let valid = spec.validate().expect("valid spec");
-    let problem = ascent_problems::build_problem(&spec.problem).expect("problem");
-    let n_raw = valid.info.raw_names.len();
-    let mut stage = 0usize;
-    let mut algos: Vec<Box<dyn Algorithm>> = valid
-        .islands
-        .iter()
-        .map(|i| {
-            algo::build(
-                &i.algorithm,
-                &valid.info.bounds,
-                valid.stages[0].exprs.len(),
-                i.population,
-                i.seed,
-            )
-            .expect("build")
-        })
-        .collect();
-    let mut raws: HashMap<Vec<u64>, Vec<f64>> = HashMap::new();
-    let key = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
-    let step =
-        |a: &mut Box<dyn Algorithm>, stage: usize, raws: &mut HashMap<Vec<u64>, Vec<f64>>| {
-            let xs = a.ask();
-            let f = xs
-                .iter()
-                .map(|x| {
-                    let raw = match problem.evaluate(x) {
-                        Ok(e) => e.raw,
-                        Err(_) => vec![FAILED_RAW_VALUE; n_raw],
-                    };
-                    let f = compose_all(&valid.stages[stage].exprs, &raw);
-                    raws.insert(key(x), raw);
-                    f
-                })
-                .collect();
-            a.tell(f).expect("tell");
-        };
-    for a in algos.iter_mut() {
-        step(a, stage, &mut raws);
-    }
-    for g in 1..=u64::from(spec.stop.generations) {
-        for a in algos.iter_mut() {
-            while a.generation() < g {
-                step(a, stage, &mut raws);
-            }
-        }
-        let st = valid.stage_at(g);
-        if st != stage {
-            stage = st;
-            for a in algos.iter_mut() {
-                let f = a
-                    .population()
-                    .iter()
-                    .chain(a.archive())
-                    .map(|i| compose_all(&valid.stages[stage].exprs, &raws[&key(&i.x)]))
-                    .collect();
-                a.replace_fitness(f).expect("replace fitness");
-            }
-        }
-    }
-    let refs: Vec<&dyn Algorithm> = algos.iter().map(|a| a.as_ref()).collect();
-    let front = union_front(&refs);
+    let front = ascent_coordinator::archipelago::run_spec_in_process(spec)
+        .expect("in-process run")
+        .front();
     (
         front.iter().map(|(_, i)| i.f.clone()).collect(),
         front.iter().map(|(_, i)| i.x.clone()).collect(),

@@ -12,9 +12,7 @@
 //! `on_poison = "worst"`. Every process is killed when its handle drops (also on failure); no
 //! assertion depends on timing (waits are bounded polls).
 
-use ascent_coordinator::algo::{self, Algorithm};
-use ascent_coordinator::jobs::{union_front, FAILED_RAW_VALUE};
-use ascent_coordinator::objective::compose_all;
+use ascent_coordinator::archipelago::{failed_outcome, run_in_process};
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::{bin, direct_run, job, run_job, start_worker, zdt1_toml, Cluster, Proc};
 use ascent_problems::build_problem;
@@ -133,56 +131,26 @@ fn reference_with_poison(
     poison: impl Fn(&[f64]) -> bool,
 ) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let valid = spec.validate().expect("valid spec");
-    assert_eq!(valid.stages.len(), 1, "single-stage jobs only");
     let problem = build_problem(&spec.problem).expect("problem");
     let n_raw = valid.info.raw_names.len();
-    let exprs = &valid.stages[0].exprs;
-    let mut algos: Vec<Box<dyn Algorithm>> = valid
-        .islands
-        .iter()
-        .map(|i| {
-            algo::build(
-                &i.algorithm,
-                &valid.info.bounds,
-                exprs.len(),
-                i.population,
-                i.seed,
-            )
-            .expect("build")
-        })
-        .collect();
     let mut poisoned = vec![];
-    let mut step = |a: &mut Box<dyn Algorithm>| {
-        let xs = a.ask();
-        let f = xs
-            .iter()
+    let mut eval = |xs: &[Vec<f64>]| -> Vec<(Vec<f64>, bool)> {
+        xs.iter()
             .map(|x| {
-                let raw = if poison(x) {
+                if poison(x) {
                     poisoned.push(x.clone());
-                    vec![FAILED_RAW_VALUE; n_raw]
-                } else {
-                    match problem.evaluate(x) {
-                        Ok(e) => e.raw,
-                        Err(_) => vec![FAILED_RAW_VALUE; n_raw],
-                    }
-                };
-                compose_all(exprs, &raw)
+                    return failed_outcome(n_raw);
+                }
+                match problem.evaluate(x) {
+                    Ok(e) => (e.raw, e.feasible),
+                    Err(_) => failed_outcome(n_raw),
+                }
             })
-            .collect();
-        a.tell(f).expect("tell");
+            .collect()
     };
-    for a in algos.iter_mut() {
-        step(a);
-    }
-    for g in 1..=u64::from(spec.stop.generations) {
-        for a in algos.iter_mut() {
-            while a.generation() < g {
-                step(a);
-            }
-        }
-    }
-    let refs: Vec<&dyn Algorithm> = algos.iter().map(|a| a.as_ref()).collect();
-    let front = union_front(&refs);
+    let front = run_in_process(valid.plan(), &mut eval)
+        .expect("in-process run")
+        .front();
     (front.iter().map(|(_, i)| i.f.clone()).collect(), poisoned)
 }
 

@@ -447,14 +447,12 @@ pub(crate) fn check_state_vectors(
 }
 
 /// Checks the bounds an algorithm is built for or restarted within, with the one bounds check of
-/// the workspace ([`ascent_problems::check_bounds`]): `bounds: lower[1]: must be <= ...`.
+/// the workspace ([`Bounds::issue`]): `bounds: lower[1]: must be <= ...`.
 fn check_bounds(bounds: &Bounds) -> Result<(), AlgoError> {
-    ascent_problems::check_bounds("bounds", bounds).map_err(|e| {
-        AlgoError::InvalidBounds(match e.field.strip_prefix("bounds.") {
-            Some(entry) => format!("{entry}: {}", e.message),
-            None => e.message,
-        })
-    })
+    match bounds.issue() {
+        None => Ok(()),
+        Some(i) => Err(AlgoError::InvalidBounds(i.to_string())),
+    }
 }
 
 /// The common body of [`Algorithm::reinitialise`]: checks the indices against the population

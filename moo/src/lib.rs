@@ -1,0 +1,24 @@
+//! # ascent-moo
+//!
+//! The optimisation core of Ascent, pure (no I/O, no clock, randomness only from explicit
+//! seeds):
+//!
+//! - [`algo`]: the multi-objective algorithms (MOEA/D, NSGA-II, NSGA-II with a tabu list) as
+//!   ask/tell state machines, with their operators, Pareto tools, weights, hypervolume and
+//!   indicators;
+//! - [`objective`]: objective expressions over a problem's raw objectives, so that a stage
+//!   switch re-scores without re-evaluating;
+//! - [`archipelago`]: topologies, migration selection and replacement, the migration barrier,
+//!   bounds shrinks and stage switches (thesis section 5.2.5);
+//! - [`run`]: the sync generation loop of an archipelago as one [`run::Run`] (ask a round,
+//!   tell its outcomes; the tell that completes a generation finishes its boundary).
+//!
+//! The coordinator drives a [`run::Run`] with workers; [`run::run_in_process`] drives it with a
+//! closure, the reference the end-to-end tests compare the service with bit for bit.
+
+pub mod algo;
+pub mod archipelago;
+pub mod objective;
+pub mod run;
+
+pub use run::{Asks, Boundary, Plan, Run, RunError, StageStart};
