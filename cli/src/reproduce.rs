@@ -388,64 +388,17 @@ pub fn plan_job(cat: &Catalogue, case: &Case, seed: u64, quick: bool) -> Result<
     })
 }
 
-/// JSON with every object's keys sorted (independent of serde_json's map features).
-fn canonical_json(v: &serde_json::Value, out: &mut String) {
-    match v {
-        serde_json::Value::Object(m) => {
-            let mut keys: Vec<&String> = m.keys().collect();
-            keys.sort();
-            out.push('{');
-            for (i, k) in keys.iter().enumerate() {
-                if i > 0 {
-                    out.push(',');
-                }
-                out.push_str(&serde_json::Value::String((*k).clone()).to_string());
-                out.push(':');
-                canonical_json(&m[*k], out);
-            }
-            out.push('}');
-        }
-        serde_json::Value::Array(a) => {
-            out.push('[');
-            for (i, x) in a.iter().enumerate() {
-                if i > 0 {
-                    out.push(',');
-                }
-                canonical_json(x, out);
-            }
-            out.push(']');
-        }
-        other => out.push_str(&other.to_string()),
-    }
-}
-
-/// FNV-1a, 64 bit.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// Hash of a submitted spec: FNV-1a 64 of its canonical JSON (keys sorted), as
-/// `fnv1a64:<16 hex digits>`. Any change of the spec (seed, generations, a parameter, the name)
-/// changes it.
+/// Hash of a submitted spec: the workspace's one spec hash ([`spec::spec_hash`], SHA-256 of
+/// the canonical JSON). Runs stored before it was the one hash carry an FNV-1a string in their
+/// `spec_hash` field; [`plan_for`] compares hashes recomputed from the stored spec, so they
+/// still count as this job's.
 pub fn spec_hash(job: &JobSpec) -> Result<String> {
-    let v = serde_json::to_value(job).context("serialising the job spec")?;
-    let mut s = String::new();
-    canonical_json(&v, &mut s);
-    Ok(format!("fnv1a64:{:016x}", fnv1a64(s.as_bytes())))
+    Ok(spec::spec_hash(job))
 }
 
-/// Hash of what a spec computes: [`spec_hash`] of the spec with its `name` cleared. The name
-/// only labels the job (logs, run directory); two specs with the same compute hash give the same
-/// result bit for bit.
+/// Hash of what a spec computes ([`spec::compute_hash`]: the spec hash with the name cleared).
 pub fn compute_hash(job: &JobSpec) -> Result<String> {
-    let mut j = job.clone();
-    j.name.clear();
-    spec_hash(&j)
+    Ok(spec::compute_hash(job))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -847,8 +800,8 @@ pub enum Plan {
 pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
     Ok(match read_stored(&stored_path(out, &job.case, job.seed))? {
         None => Plan::New,
-        Some(r) if r.spec_hash != job.hash => Plan::Changed {
-            stored_hash: r.spec_hash,
+        Some(r) if spec_hash(&r.spec)? != job.hash => Plan::Changed {
+            stored_hash: spec_hash(&r.spec)?,
         },
         Some(r) if !r.succeeded() => Plan::Retry { state: r.state },
         Some(r) if r.fitness_version != ascent_shared::objectives::FITNESS_VERSION => Plan::Stale {
@@ -1678,7 +1631,11 @@ generations = 500
         let mut c = a.clone();
         c.seed += 1;
         assert_ne!(spec_hash(&a).unwrap(), spec_hash(&c).unwrap());
-        assert!(spec_hash(&a).unwrap().starts_with("fnv1a64:"));
+        let h = spec_hash(&a).unwrap();
+        assert!(
+            h.len() == 64 && h.bytes().all(|b| b.is_ascii_hexdigit()),
+            "{h}"
+        );
     }
 
     /// CH6-like stages (0, 301 of 500) scaled to 60 generations start at 0 and 36.

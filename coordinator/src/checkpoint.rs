@@ -11,10 +11,9 @@
 
 use crate::algo::{self, Algorithm};
 use crate::archipelago::{IslandRun, MigrationRecord, MigratorState};
-use crate::spec::{JobSpec, ValidJob};
+use crate::spec::ValidJob;
 use ascent_proto::pb;
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 /// Format of [`Checkpoint`]; bump on any change of its fields or of an algorithm's state that an
 /// older checkpoint cannot be read into (a field added with a serde default, like
@@ -47,39 +46,8 @@ pub enum CheckpointError {
     Invalid { path: String, message: String },
 }
 
-/// SHA-256 (hex) of the spec's canonical JSON (serde_json value, object keys sorted).
-pub fn spec_hash(spec: &JobSpec) -> String {
-    let v = serde_json::to_value(spec).unwrap_or(serde_json::Value::Null);
-    let text = canonical(&v);
-    let d = Sha256::digest(text.as_bytes());
-    d.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-/// Compact JSON with object keys sorted at every level.
-fn canonical(v: &serde_json::Value) -> String {
-    match v {
-        serde_json::Value::Object(m) => {
-            let mut keys: Vec<&String> = m.keys().collect();
-            keys.sort();
-            let body: Vec<String> = keys
-                .iter()
-                .map(|k| {
-                    format!(
-                        "{}:{}",
-                        serde_json::Value::String((*k).clone()),
-                        canonical(&m[*k])
-                    )
-                })
-                .collect();
-            format!("{{{}}}", body.join(","))
-        }
-        serde_json::Value::Array(a) => {
-            let body: Vec<String> = a.iter().map(canonical).collect();
-            format!("[{}]", body.join(","))
-        }
-        other => other.to_string(),
-    }
-}
+/// The spec's identity in a checkpoint: the one spec hash of the workspace.
+pub use crate::spec::spec_hash;
 
 /// One raw evaluation of an island: decision vector, raw objective bits, feasibility.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

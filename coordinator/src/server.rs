@@ -19,9 +19,10 @@ pub const MAX_CLIENT_JOB_ID_LEN: usize = 128;
 /// copy; a watcher that falls more than the job's live channel behind skips to the newest).
 pub const WATCH_BUFFER_EVENTS: usize = 16;
 
-/// A job submitted with a client job id: the canonical form of its spec and its job id.
+/// A job submitted with a client job id: its spec hash ([`crate::spec::spec_hash`]) and its
+/// job id.
 struct ClientJob {
-    canonical_spec: Vec<u8>,
+    spec_hash: String,
     job_id: String,
 }
 
@@ -61,18 +62,13 @@ impl CoordinatorService {
             let Ok(job) = manager.get(&job_id) else {
                 continue;
             };
-            match serde_json::to_vec(&job.spec) {
-                Ok(canonical_spec) => {
-                    submissions.insert(
-                        key,
-                        ClientJob {
-                            canonical_spec,
-                            job_id,
-                        },
-                    );
-                }
-                Err(e) => tracing::error!(job = %job_id, "client_job_id not restored: {e}"),
-            }
+            submissions.insert(
+                key,
+                ClientJob {
+                    spec_hash: crate::spec::spec_hash(&job.spec),
+                    job_id,
+                },
+            );
         }
         Self {
             manager,
@@ -121,18 +117,17 @@ impl Coordinator for CoordinatorService {
         // others in validation (issue #27 item 6).
         let spec =
             JobSpec::from_pb(spec, Some(self.manager.limits())).map_err(Error::InvalidSpec)?;
-        // Canonical form for comparing resubmissions: the JSON of the Rust spec (maps are
-        // ordered, defaults filled in), so that the same job sent twice compares equal whatever
-        // the protobuf encoding order.
-        let canonical_spec =
-            serde_json::to_vec(&spec).map_err(|e| Error::Internal(format!("spec to JSON: {e}")))?;
+        // Resubmissions compare by the one spec hash (of the Rust spec's canonical JSON:
+        // defaults filled in, keys sorted), so that the same job sent twice compares equal
+        // whatever the protobuf encoding order.
+        let spec_hash = crate::spec::spec_hash(&spec);
         let mut submissions = self
             .submissions
             .lock()
             .map_err(|_| Error::Internal("submission lock poisoned".into()))?;
         if !client_job_id.is_empty() {
             if let Some(prev) = submissions.get(&client_job_id) {
-                if prev.canonical_spec == canonical_spec {
+                if prev.spec_hash == spec_hash {
                     return Ok(Response::new(pb::SubmitJobResponse {
                         job_id: prev.job_id.clone(),
                     }));
@@ -157,7 +152,7 @@ impl Coordinator for CoordinatorService {
             submissions.insert(
                 client_job_id,
                 ClientJob {
-                    canonical_spec,
+                    spec_hash,
                     job_id: job_id.clone(),
                 },
             );

@@ -478,6 +478,65 @@ pub fn validate_archipelago(
     })
 }
 
+/// The canonical JSON of a spec: compact, with the keys of every object sorted (independent of
+/// serde_json's map features), so that key order in a job file never changes it.
+pub fn canonical_json(spec: &JobSpec) -> String {
+    fn write(v: &serde_json::Value, out: &mut String) {
+        match v {
+            serde_json::Value::Object(m) => {
+                let mut keys: Vec<&String> = m.keys().collect();
+                keys.sort();
+                out.push('{');
+                for (i, k) in keys.iter().enumerate() {
+                    if i > 0 {
+                        out.push(',');
+                    }
+                    out.push_str(&serde_json::Value::String((*k).clone()).to_string());
+                    out.push(':');
+                    write(&m[*k], out);
+                }
+                out.push('}');
+            }
+            serde_json::Value::Array(a) => {
+                out.push('[');
+                for (i, x) in a.iter().enumerate() {
+                    if i > 0 {
+                        out.push(',');
+                    }
+                    write(x, out);
+                }
+                out.push(']');
+            }
+            other => out.push_str(&other.to_string()),
+        }
+    }
+    let v = serde_json::to_value(spec).unwrap_or(serde_json::Value::Null);
+    let mut out = String::new();
+    write(&v, &mut out);
+    out
+}
+
+/// The one spec hash of the workspace: SHA-256 (64 hex digits) of [`canonical_json`]. Any
+/// change of the spec (seed, generations, a parameter, the name) changes it. Checkpoints carry
+/// it; `ascent reproduce` stores it and compares it to decide whether a stored run is this
+/// job's.
+pub fn spec_hash(spec: &JobSpec) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(canonical_json(spec).as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The hash of what a spec computes: [`spec_hash`] of the spec with its `name` cleared. The
+/// name only labels the job (logs, run directory); two specs with the same compute hash give
+/// the same result bit for bit.
+pub fn compute_hash(spec: &JobSpec) -> String {
+    let mut s = spec.clone();
+    s.name.clear();
+    spec_hash(&s)
+}
+
 /// Builds an [`AlgorithmSpec`] from a name and a parameter table (JSON form
 /// `{"algorithm": name, ..params}`).
 pub fn algorithm_spec(

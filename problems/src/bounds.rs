@@ -8,14 +8,10 @@ use ascent_shared::Bounds;
 /// Checks job-given bounds field by field: errors name the entry, e.g.
 /// `problem.bounds.lower[3]: must be finite, got NaN`.
 pub fn check_bounds(field: &str, b: &Bounds) -> Result<(), SpecError> {
-    match b.issue() {
+    match b.issue(field) {
         None => Ok(()),
         Some(i) => Err(SpecError {
-            field: if i.entry.is_empty() {
-                field.into()
-            } else {
-                format!("{field}.{}", i.entry)
-            },
+            field: i.entry,
             message: i.message,
         }),
     }

@@ -35,8 +35,8 @@ pub enum EvalError {
     Failed(String),
 }
 
-/// What [`Bounds::issue`] found: the entry (`lower[3]`, `upper`, or empty for the whole set)
-/// and what is wrong with it.
+/// What [`Bounds::issue`] found: the entry (`problem.bounds.lower[3]`, `lower[3]`, `upper`;
+/// the field itself, or empty, for the whole set) and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BoundsIssue {
     pub entry: String,
@@ -69,36 +69,53 @@ impl Bounds {
     /// The one check of a bound set in the workspace (the simulator's problems, the job
     /// spec's `problem.bounds`, the bounds an algorithm is built for or restarted within):
     /// same length, not empty, finite, `lower <= upper`. A fixed variable (`lower == upper`)
-    /// is allowed. `None` when the bounds are valid.
-    pub fn issue(&self) -> Option<BoundsIssue> {
+    /// is allowed. `None` when the bounds are valid. Entries are named under `field` (e.g.
+    /// `problem.bounds` gives `problem.bounds.lower[3]`; an empty `field` gives `lower[3]`).
+    pub fn issue(&self, field: &str) -> Option<BoundsIssue> {
+        let name = |e: &str| {
+            if field.is_empty() {
+                e.to_string()
+            } else if e.is_empty() {
+                field.to_string()
+            } else {
+                format!("{field}.{e}")
+            }
+        };
         let issue = |entry: String, message: String| Some(BoundsIssue { entry, message });
         if self.lower.len() != self.upper.len() {
             return issue(
-                "upper".into(),
+                name("upper"),
                 format!(
-                    "has {} entries but lower has {}: the bounds must have the same length",
+                    "has {} entries but {} has {}: the bounds must have the same length",
                     self.upper.len(),
+                    name("lower"),
                     self.lower.len()
                 ),
             );
         }
         if self.lower.is_empty() {
             return issue(
-                String::new(),
+                name(""),
                 "dimension is 0: lower and upper are empty (omit bounds to use the problem's own)"
                     .into(),
             );
         }
         for (i, (&lo, &hi)) in self.lower.iter().zip(&self.upper).enumerate() {
             if !lo.is_finite() {
-                return issue(format!("lower[{i}]"), format!("must be finite, got {lo}"));
+                return issue(
+                    name(&format!("lower[{i}]")),
+                    format!("must be finite, got {lo}"),
+                );
             }
             if !hi.is_finite() {
-                return issue(format!("upper[{i}]"), format!("must be finite, got {hi}"));
+                return issue(
+                    name(&format!("upper[{i}]")),
+                    format!("must be finite, got {hi}"),
+                );
             }
             if lo > hi {
                 return issue(
-                    format!("lower[{i}]"),
+                    name(&format!("lower[{i}]")),
                     format!("must be <= upper[{i}] = {hi}, got {lo}"),
                 );
             }
@@ -108,7 +125,7 @@ impl Bounds {
 
     /// [`Bounds::issue`] as an error.
     pub fn validate(&self) -> Result<(), EvalError> {
-        match self.issue() {
+        match self.issue("") {
             None => Ok(()),
             Some(i) => Err(EvalError::InvalidBounds(i.to_string())),
         }

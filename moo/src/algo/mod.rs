@@ -449,7 +449,7 @@ pub(crate) fn check_state_vectors(
 /// Checks the bounds an algorithm is built for or restarted within, with the one bounds check of
 /// the workspace ([`Bounds::issue`]): `bounds: lower[1]: must be <= ...`.
 fn check_bounds(bounds: &Bounds) -> Result<(), AlgoError> {
-    match bounds.issue() {
+    match bounds.issue("") {
         None => Ok(()),
         Some(i) => Err(AlgoError::InvalidBounds(i.to_string())),
     }

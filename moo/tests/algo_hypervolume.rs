@@ -4,7 +4,7 @@
 //! A finite sample of a front dominates less than the front itself, so every sampled value must
 //! lie below the analytic one and approach it as the sample gets denser.
 
-use ascent_coordinator::algo::hypervolume::hypervolume;
+use ascent_moo::algo::hypervolume::hypervolume;
 use std::f64::consts::PI;
 
 /// Simplex lattice with H divisions in m objectives, mapped by `map`.

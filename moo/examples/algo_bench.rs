@@ -3,9 +3,9 @@
 //! `--quality` the hypervolume/IGD table over 10 seeds for every benchmark and algorithm (the
 //! figures recorded in coordinator/README.md, section Algorithms).
 //!
-//! `cargo run --release -p ascent-coordinator --example algo_bench [-- --quality] [--batch-cost]`
+//! `cargo run --release -p ascent-moo --example algo_bench [-- --quality] [--batch-cost]`
 
-use ascent_coordinator::algo::{
+use ascent_moo::algo::{
     build, hypervolume::hypervolume, indicators::igd, AlgorithmSpec, MoeadParams, Nsga2Params,
     TabuParams,
 };

@@ -5,8 +5,8 @@
 //! individuals a "best" selection takes (rank, then crowding), best-kill removing its
 //! emigrants, and fair never replacing a member by a worse one under the island's own ranking.
 
-use ascent_coordinator::algo::pareto::{rank_and_crowding, sort_population};
-use ascent_coordinator::algo::{
+use ascent_moo::algo::pareto::{rank_and_crowding, sort_population};
+use ascent_moo::algo::{
     build, select_from, Algorithm, AlgorithmSpec, Individual, MigrationRate, MoeadParams,
     Nsga2Params, ReplacementPolicy, SelectionPolicy,
 };

@@ -1,9 +1,7 @@
 //! Shared driver for the algorithm tests: the in-test ask → fitness_batch → tell loop.
 #![allow(dead_code)]
 
-use ascent_coordinator::algo::{
-    build, Algorithm, AlgorithmSpec, MoeadParams, Nsga2Params, TabuParams,
-};
+use ascent_moo::algo::{build, Algorithm, AlgorithmSpec, MoeadParams, Nsga2Params, TabuParams};
 use ascent_shared::Problem;
 
 /// Evaluates a batch; benchmark problems never fail on in-bounds vectors.

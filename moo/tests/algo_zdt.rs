@@ -10,9 +10,9 @@
 mod algo_support;
 
 use algo_support::*;
-use ascent_coordinator::algo::hypervolume::hypervolume;
-use ascent_coordinator::algo::indicators::igd;
-use ascent_coordinator::algo::{
+use ascent_moo::algo::hypervolume::hypervolume;
+use ascent_moo::algo::indicators::igd;
+use ascent_moo::algo::{
     build, AlgorithmSpec, Island, MigrationRate, ReplacementPolicy, SelectionPolicy,
 };
 use ascent_shared::benchmarks::{Benchmark, BenchmarkKind};
@@ -237,7 +237,7 @@ fn parallel_front(p: &Benchmark, n: usize, gens: u64, seed: u64) -> Vec<Vec<f64>
     }
     let mut all = a.algorithm().front();
     all.extend(b.algorithm().front());
-    ascent_coordinator::algo::pareto::non_dominated(&all)
+    ascent_moo::algo::pareto::non_dominated(&all)
         .into_iter()
         .map(|i| i.f)
         .collect()

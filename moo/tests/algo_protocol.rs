@@ -4,7 +4,7 @@
 mod algo_support;
 
 use algo_support::*;
-use ascent_coordinator::algo::{
+use ascent_moo::algo::{
     build, restore, AlgoError, AlgorithmSpec, Individual, Island, IslandState, MigrationRate,
     MoeadParams, Nsga2Params, ReplacementPolicy, SelectionPolicy, TabuParams, WeightGeneration,
 };
@@ -322,7 +322,7 @@ fn replace_fitness_reranks_memory() {
             assert!(
                 !arch
                     .iter()
-                    .any(|o| ascent_coordinator::algo::pareto::dominates(&o.f, &m.f)),
+                    .any(|o| ascent_moo::algo::pareto::dominates(&o.f, &m.f)),
                 "{}: archive stays non-dominated",
                 spec.name()
             );
@@ -473,7 +473,7 @@ fn tabu_list_is_kept_out_of_the_population() {
         assert!(!a
             .archive()
             .iter()
-            .any(|o| ascent_coordinator::algo::pareto::dominates(&o.f, &t.f)));
+            .any(|o| ascent_moo::algo::pareto::dominates(&o.f, &t.f)));
     }
     // Tabu start delayed: no tabu list before generation 10.
     let late = AlgorithmSpec::Nsga2Tabu(TabuParams {
@@ -491,7 +491,7 @@ fn tabu_list_is_kept_out_of_the_population() {
     // plain NSGA-II keeps at generation 10 (same draws so far).
     let b = run(&late, &p, 24, 10, 3);
     let plain = run(&nsga2(), &p, 24, 10, 3);
-    let mut want = ascent_coordinator::algo::pareto::non_dominated(plain.population());
+    let mut want = ascent_moo::algo::pareto::non_dominated(plain.population());
     let mut got = b.archive().to_vec();
     let key = |i: &Individual| i.x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
     want.sort_by_key(key);
@@ -540,7 +540,7 @@ fn front_is_non_dominated_and_in_bounds() {
             assert!(p.bounds().check(&i.x).is_ok());
             assert!(!f
                 .iter()
-                .any(|o| ascent_coordinator::algo::pareto::dominates(&o.f, &i.f)));
+                .any(|o| ascent_moo::algo::pareto::dominates(&o.f, &i.f)));
         }
     }
 }
