@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod export;
 mod figures;
+mod local;
 mod mission;
 mod plot;
 mod progress;

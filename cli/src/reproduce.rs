@@ -18,7 +18,7 @@
 //! Must never: delete a stored result other than by replacing it with a newer run of the same
 //! case and seed, or leave a started coordinator or worker running when it returns.
 
-use crate::service::{spawn_with_address, ChildGuard};
+use crate::local::LocalCluster;
 use anyhow::{anyhow, bail, Context, Result};
 use ascent_coordinator::rundir::state_name;
 use ascent_coordinator::spec::{self, JobSpec};
@@ -88,11 +88,12 @@ pub struct ReproduceArgs {
     /// Coordinator URL; without it a local coordinator and two workers are started.
     #[arg(long, env = "ASCENT_COORDINATOR")]
     coordinator: Option<String>,
-    /// With --coordinator: file holding the client token (sent as `authorization: Bearer`);
-    /// or the token itself in ASCENT_TOKEN (or ASCENT_CLIENT_TOKEN). The local coordinator
-    /// started without --coordinator runs on loopback without tokens.
-    #[arg(long, value_name = "PATH", env = "ASCENT_TOKEN_FILE")]
-    token_file: Option<PathBuf>,
+    /// With --coordinator: the client token (--token-file, or ASCENT_TOKEN, or
+    /// ASCENT_CLIENT_TOKEN) and TLS (--tls-ca for an https:// coordinator, --tls-cert and
+    /// --tls-key for mutual TLS), as for `ascent submit`. The local coordinator started without
+    /// --coordinator runs on loopback without tokens or TLS.
+    #[command(flatten)]
+    auth: crate::service::ClientAuth,
     /// Output directory: runs/ (stored results), figures/, REPORT.md.
     #[arg(long)]
     out: PathBuf,
@@ -867,83 +868,8 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
         .context("cannot start the async runtime")
 }
 
-async fn connect(
-    url: &str,
-    token: Option<&ascent_net::auth::Token>,
-) -> Result<CoordinatorClient<Channel>> {
-    let url = ascent_net::normalise_address(url);
-    let ch = tonic::transport::Endpoint::from_shared(url.clone())
-        .with_context(|| format!("bad coordinator URL `{url}`"))?
-        .connect_timeout(Duration::from_secs(5))
-        .connect()
-        .await
-        .with_context(|| format!("cannot reach the coordinator at {url}"))?;
-    Ok(CoordinatorClient::new(Channel::new(ch, token))
-        .max_decoding_message_size(ascent_proto::MAX_MESSAGE_BYTES)
-        .max_encoding_message_size(ascent_proto::MAX_MESSAGE_BYTES))
-}
-
 fn status_err(s: tonic::Status) -> anyhow::Error {
     anyhow!("{:?}: {}", s.code(), s.message())
-}
-
-/// A local coordinator with two workers (as `ascent demo`), stopped when dropped.
-struct LocalService {
-    url: String,
-    // Dropped in order: workers first, then the coordinator, then the temporary run dir.
-    workers: Vec<ChildGuard>,
-    coordinator: Option<ChildGuard>,
-    run_dir: PathBuf,
-}
-
-impl Drop for LocalService {
-    fn drop(&mut self) {
-        self.workers.clear();
-        self.coordinator = None;
-        let _ = std::fs::remove_dir_all(&self.run_dir);
-    }
-}
-
-fn start_local(worker_threads: usize) -> Result<LocalService> {
-    let coord_bin = crate::service::sibling_binary("ascent-coordinator")?;
-    let worker_bin = crate::service::sibling_binary("ascent-worker")?;
-    let run_dir = std::env::temp_dir().join(format!("ascent-reproduce-{}", std::process::id()));
-    std::fs::create_dir_all(&run_dir).with_context(|| format!("creating {}", run_dir.display()))?;
-    let (coord, caddr) = spawn_with_address(
-        &coord_bin,
-        &[
-            "--listen".into(),
-            "127.0.0.1:0".into(),
-            "--run-dir".into(),
-            run_dir.display().to_string(),
-        ],
-        "ascent-coordinator",
-    )?;
-    let url = format!("http://{caddr}");
-    let mut svc = LocalService {
-        url: url.clone(),
-        workers: Vec::new(),
-        coordinator: Some(coord),
-        run_dir,
-    };
-    eprintln!("reproduce: local coordinator at {url}");
-    for _ in 0..2 {
-        let (g, waddr) = spawn_with_address(
-            &worker_bin,
-            &[
-                "--listen".into(),
-                "127.0.0.1:0".into(),
-                "--coordinator".into(),
-                url.clone(),
-                "--threads".into(),
-                worker_threads.to_string(),
-            ],
-            "ascent-worker",
-        )?;
-        eprintln!("reproduce: local worker at http://{waddr}");
-        svc.workers.push(g);
-    }
-    Ok(svc)
 }
 
 /// Waits until the coordinator lists `n` healthy workers (or 20 s pass).
@@ -1093,7 +1019,7 @@ async fn run_one(
         .await
         .map_err(status_err)?
         .into_inner();
-    let stop = crate::service::interrupted();
+    let stop = crate::local::interrupted();
     tokio::pin!(stop);
     loop {
         tokio::select! {
@@ -1125,22 +1051,25 @@ fn run_jobs(
     out: &Path,
     jobs: &[&PlannedJob],
     coordinator: Option<&str>,
-    token_file: Option<&Path>,
+    auth: &crate::service::ClientAuth,
     worker_threads: usize,
 ) -> Result<usize> {
     if jobs.is_empty() {
         return Ok(0);
     }
-    let token = match coordinator {
-        Some(_) => match ascent_net::auth::load_token(token_file, "ASCENT_TOKEN")? {
-            Some(t) => Some(t),
-            None => ascent_net::auth::load_token(None, "ASCENT_CLIENT_TOKEN")?,
+    let (token, tls) = match coordinator {
+        Some(_) => match auth.load()? {
+            (None, tls) => (
+                ascent_net::auth::load_token(None, "ASCENT_CLIENT_TOKEN")?,
+                tls,
+            ),
+            loaded => loaded,
         },
-        None => None,
+        None => (None, None),
     };
     let local = match coordinator {
         Some(_) => None,
-        None => Some(start_local(worker_threads)?),
+        None => Some(LocalCluster::start("reproduce", None, 2, worker_threads)?),
     };
     let url = coordinator
         .map(str::to_string)
@@ -1153,7 +1082,7 @@ fn run_jobs(
     };
     let rt = runtime()?;
     let result = rt.block_on(async {
-        let mut c = connect(&url, token.as_ref()).await?;
+        let mut c = crate::service::connect_with(&url, token, tls).await?;
         let n_workers = wait_workers(&mut c, if local.is_some() { 2 } else { 1 }).await;
         if n_workers == 0 {
             bail!("the coordinator at {url} has no healthy worker");
@@ -1328,7 +1257,7 @@ pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
             &a.out,
             &to_run,
             a.coordinator.as_deref(),
-            a.token_file.as_deref(),
+            &a.auth,
             a.worker_threads,
         ) {
             Ok(n) => ran = n,

@@ -2,6 +2,7 @@
 //! coordinator over gRPC; `demo` starts a coordinator and two workers on loopback and runs the
 //! default job.
 
+use crate::local::{interrupted, LocalCluster};
 use anyhow::{anyhow, bail, Context, Result};
 use ascent_coordinator::rundir::{result_json, state_name, write_result_files};
 use ascent_coordinator::spec::{self, JobSpec};
@@ -9,7 +10,6 @@ use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use clap::Args;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 // Every coordinator client of this module sends the token (if any) through `AuthChannel`.
 use ascent_net::AuthChannel as Channel;
@@ -26,13 +26,20 @@ pub struct Conn {
         default_value = "http://127.0.0.1:50051"
     )]
     coordinator: String,
+    #[command(flatten)]
+    auth: ClientAuth,
+}
+
+/// How a client authenticates to a coordinator: its token and TLS settings.
+#[derive(Debug, Args)]
+pub struct ClientAuth {
     /// File holding the client token, sent as `authorization: Bearer <token>`. Or the token
     /// itself in ASCENT_TOKEN. There is deliberately no flag that takes a token value.
     #[arg(long, value_name = "PATH", env = "ASCENT_TOKEN_FILE")]
-    token_file: Option<PathBuf>,
+    pub token_file: Option<PathBuf>,
     /// CA certificate (PEM) that verifies an https:// coordinator.
     #[arg(long, value_name = "PATH", env = "ASCENT_TLS_CA")]
-    tls_ca: Option<PathBuf>,
+    pub tls_ca: Option<PathBuf>,
     /// Client certificate (PEM) for mutual TLS; needs --tls-key.
     #[arg(
         long,
@@ -40,7 +47,7 @@ pub struct Conn {
         env = "ASCENT_TLS_CERT",
         requires = "tls_key"
     )]
-    tls_cert: Option<PathBuf>,
+    pub tls_cert: Option<PathBuf>,
     /// Private key of --tls-cert (PEM).
     #[arg(
         long,
@@ -48,18 +55,31 @@ pub struct Conn {
         env = "ASCENT_TLS_KEY",
         requires = "tls_cert"
     )]
-    tls_key: Option<PathBuf>,
+    pub tls_key: Option<PathBuf>,
 }
 
-impl Conn {
-    /// Connects to the coordinator with this connection's token and TLS settings.
-    async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
+impl ClientAuth {
+    /// The token (from the file, else from ASCENT_TOKEN) and the TLS settings.
+    pub fn load(
+        &self,
+    ) -> Result<(
+        Option<ascent_net::auth::Token>,
+        Option<tonic::transport::ClientTlsConfig>,
+    )> {
         let token = ascent_net::auth::load_token(self.token_file.as_deref(), "ASCENT_TOKEN")?;
         let tls = ascent_net::tls::client_tls(
             self.tls_ca.as_deref(),
             self.tls_cert.as_deref(),
             self.tls_key.as_deref(),
         )?;
+        Ok((token, tls))
+    }
+}
+
+impl Conn {
+    /// Connects to the coordinator with this connection's token and TLS settings.
+    async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
+        let (token, tls) = self.auth.load()?;
         connect_with(&self.coordinator, token, tls).await
     }
 }
@@ -177,7 +197,8 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
         .context("cannot start the async runtime")
 }
 
-async fn connect_with(
+/// The one way the CLI connects to a coordinator: URL, optional token, optional TLS.
+pub(crate) async fn connect_with(
     url: &str,
     token: Option<ascent_net::auth::Token>,
     tls: Option<tonic::transport::ClientTlsConfig>,
@@ -575,163 +596,7 @@ pub fn run_workers(a: ListArgs) -> Result<()> {
     })
 }
 
-/// Finds a sibling binary of the current executable (e.g. `ascent-worker` next to `ascent`).
-pub fn sibling_binary(name: &str) -> Result<PathBuf> {
-    if let Ok(p) = find_sibling(name) {
-        return Ok(p);
-    }
-    build_siblings_under_cargo()?;
-    find_sibling(name)
-}
-
-/// Under `cargo run` (which sets `CARGO` and `CARGO_MANIFEST_DIR`), builds the coordinator and
-/// worker binaries with the same profile as this executable, so that
-/// `cargo run --release --bin ascent -- demo` works on a fresh clone.
-fn build_siblings_under_cargo() -> Result<()> {
-    let (Some(cargo), Some(manifest_dir)) = (
-        std::env::var_os("CARGO"),
-        std::env::var_os("CARGO_MANIFEST_DIR"),
-    ) else {
-        return Ok(());
-    };
-    let exe = std::env::current_exe().context("cannot locate the current executable")?;
-    let profile = exe
-        .parent()
-        .and_then(|d| d.file_name())
-        .and_then(|n| n.to_str())
-        .unwrap_or("debug")
-        .to_string();
-    eprintln!(
-        "demo: building ascent-coordinator and ascent-worker ({profile} profile) with cargo ..."
-    );
-    let mut cmd = std::process::Command::new(cargo);
-    cmd.current_dir(manifest_dir).args([
-        "build",
-        "-p",
-        "ascent-coordinator",
-        "-p",
-        "ascent-worker",
-    ]);
-    match profile.as_str() {
-        "debug" => {}
-        "release" => {
-            cmd.arg("--release");
-        }
-        other => {
-            cmd.args(["--profile", other]);
-        }
-    }
-    let status = cmd
-        .status()
-        .context("cannot run cargo to build the servers")?;
-    if !status.success() {
-        bail!("building ascent-coordinator and ascent-worker failed ({status})");
-    }
-    Ok(())
-}
-
-fn find_sibling(name: &str) -> Result<PathBuf> {
-    let exe = std::env::current_exe().context("cannot locate the current executable")?;
-    let mut dirs = vec![];
-    if let Some(d) = exe.parent() {
-        dirs.push(d.to_path_buf());
-        if let Some(p) = d.parent() {
-            dirs.push(p.to_path_buf());
-        }
-    }
-    for d in &dirs {
-        let p = d.join(format!("{name}{}", std::env::consts::EXE_SUFFIX));
-        if p.is_file() {
-            return Ok(p);
-        }
-    }
-    bail!(
-        "cannot find `{name}` next to {} (build it with `cargo build --release -p ascent-coordinator -p ascent-worker`, or install both binaries beside `ascent`)",
-        exe.display()
-    )
-}
-
-/// Resolves when the process is asked to stop: Ctrl-C (SIGINT) or, on Unix, SIGTERM (what
-/// `kill`, systemd and container runtimes send). Returns the signal's name. Callers return an
-/// error from there, so that the local coordinator and workers ([`ChildGuard`]) are stopped
-/// on the way out rather than left running.
-pub(crate) async fn interrupted() -> &'static str {
-    #[cfg(unix)]
-    {
-        use tokio::signal::unix::{signal, SignalKind};
-        if let Ok(mut term) = signal(SignalKind::terminate()) {
-            tokio::select! {
-                _ = tokio::signal::ctrl_c() => return "SIGINT",
-                _ = term.recv() => return "SIGTERM",
-            }
-        }
-    }
-    let _ = tokio::signal::ctrl_c().await;
-    "SIGINT"
-}
-
-/// A child process killed (SIGTERM first) when dropped.
-pub(crate) struct ChildGuard(Child);
-
-impl Drop for ChildGuard {
-    fn drop(&mut self) {
-        #[cfg(unix)]
-        {
-            let pid = self.0.id().to_string();
-            let _ = Command::new("kill").args(["-TERM", &pid]).status();
-            let t0 = Instant::now();
-            while t0.elapsed() < Duration::from_secs(3) {
-                if let Ok(Some(_)) = self.0.try_wait() {
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(50));
-            }
-        }
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// Starts `bin args.. --print-address` and returns the child and its `listening on ADDR`.
-pub(crate) fn spawn_with_address(
-    bin: &Path,
-    args: &[String],
-    name: &str,
-) -> Result<(ChildGuard, String)> {
-    use std::io::BufRead;
-    let mut child = Command::new(bin)
-        .args(args)
-        .arg("--print-address")
-        // Keep the live progress readable: the children log warnings only (unless RUST_LOG).
-        .env(
-            "RUST_LOG",
-            std::env::var("RUST_LOG").unwrap_or_else(|_| "warn".into()),
-        )
-        // Local servers (demo, reproduce) run on loopback without tokens: tokens meant for
-        // another cluster in this shell's environment must not switch authentication on here.
-        .env_remove("ASCENT_CLIENT_TOKEN")
-        .env_remove("ASCENT_CLIENT_TOKEN_FILE")
-        .env_remove("ASCENT_WORKER_TOKEN")
-        .env_remove("ASCENT_WORKER_TOKEN_FILE")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .with_context(|| format!("cannot start {}", bin.display()))?;
-    let stdout = child.stdout.take().context("no stdout")?;
-    let guard = ChildGuard(child);
-    let mut line = String::new();
-    std::io::BufReader::new(stdout).read_line(&mut line)?;
-    let addr = line
-        .trim()
-        .strip_prefix("listening on ")
-        .ok_or_else(|| anyhow!("{name} did not report its address (got `{}`)", line.trim()))?
-        .to_string();
-    Ok((guard, addr))
-}
-
 pub fn run_demo(a: DemoArgs) -> Result<()> {
-    let coord_bin = sibling_binary("ascent-coordinator")?;
-    let worker_bin = sibling_binary("ascent-worker")?;
     let mut job = match &a.job {
         Some(p) => load_job(p, Some(a.generations), Some(a.population), None)?,
         None => {
@@ -746,36 +611,8 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
     // Validate locally first: a clear error before any process starts.
     job.validate().map_err(|e| anyhow!("job: {e}"))?;
     let run_dir = a.out.join("runs");
-    std::fs::create_dir_all(&run_dir)?;
-    let (_coord, caddr) = spawn_with_address(
-        &coord_bin,
-        &[
-            "--listen".into(),
-            "127.0.0.1:0".into(),
-            "--run-dir".into(),
-            run_dir.display().to_string(),
-        ],
-        "ascent-coordinator",
-    )?;
-    let curl = format!("http://{caddr}");
-    eprintln!("demo: coordinator at {curl}");
-    let mut workers = Vec::new();
-    for _ in 0..2 {
-        let (g, waddr) = spawn_with_address(
-            &worker_bin,
-            &[
-                "--listen".into(),
-                "127.0.0.1:0".into(),
-                "--coordinator".into(),
-                curl.clone(),
-                "--threads".into(),
-                a.worker_threads.to_string(),
-            ],
-            "ascent-worker",
-        )?;
-        eprintln!("demo: worker at http://{waddr}");
-        workers.push(g);
-    }
+    let cluster = LocalCluster::start("demo", Some(&run_dir), 2, a.worker_threads)?;
+    let curl = cluster.url.clone();
     let out = a.out.clone();
     let r = runtime()?.block_on(async {
         let mut c = connect_with(&curl, None, None).await?;
@@ -789,7 +626,7 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
             sig = interrupted() => bail!("demo interrupted by {sig}"),
         }
     })?;
-    drop(workers);
+    drop(cluster);
     match r {
         Some(r) if r.state == pb::JobState::Succeeded as i32 => Ok(()),
         Some(r) => bail!("demo job ended {}: {}", state_name(r.state), r.message),
