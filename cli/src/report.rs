@@ -472,7 +472,7 @@ pub fn render_report(
     s.push_str(&section_group_tables(&mut ctx));
     s.push_str(&crate::report_shrink::section_shrinks(&ctx_view(&ctx)));
     s.push_str(&section_phase_tables(&mut ctx));
-    s.push_str(&crate::mission::section_mission(&ctx_view(&ctx)));
+    s.push_str(&crate::report_mission::section_mission(&ctx_view(&ctx)));
     s.push_str(&section_verification(&ctx));
     s.push_str(&crate::report_fitness::section_fitness(&ctx_view(&ctx)));
     s.push_str(&section_times(&ctx));
