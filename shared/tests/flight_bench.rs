@@ -2,7 +2,7 @@
 //! acceleration-phase trajectory and ns per RK4 step, for the reference guidance (three trims
 //! per guidance step for the steering linearisation) and for an optimiser node guidance
 //! (alpha-phi, 6 nodes), RecordMode::None and Every(1). Run with
-//! `cargo test --release -p ascent-shared --test flight_bench -- --nocapture`.
+//! `cargo test --release -p ascent-shared --test flight_bench -- --ignored --nocapture`.
 
 use ascent_shared::guidance::{reference, NodeLayout, NodeValues, ParameterSet};
 use ascent_shared::propagation::{Phase, PropagationConfig, RecordMode, Simulator};
@@ -43,6 +43,7 @@ fn report(name: &str, record: RecordMode, wall: Vec<f64>, cpu: Vec<f64>, steps: 
 }
 
 #[test]
+#[ignore = "timing benchmark, not a test: run with --ignored --nocapture"]
 fn bench_acceleration_trajectory() {
     let phase = Phase::Acceleration;
     for record in [RecordMode::None, RecordMode::Every(1)] {
