@@ -270,6 +270,9 @@ impl Run {
         asks: Asks,
         outcomes: Vec<(Vec<f64>, bool)>,
     ) -> Result<Option<Boundary>, RunError> {
+        if self.phase == Phase::Idle {
+            return Err(not_asked());
+        }
         if outcomes.len() != asks.len() {
             return Err(RunError::Protocol(format!(
                 "{} outcomes for {} decision vectors",
@@ -332,9 +335,8 @@ impl Run {
                 previous,
                 ..
             } => self.finish(generation, Some(previous)).map(Some),
-            Phase::Idle => Err(RunError::Protocol(
-                "told with no round asked (call ask first)".into(),
-            )),
+            // Refused before anything was told (above).
+            Phase::Idle => Err(not_asked()),
         }
     }
 
@@ -365,6 +367,10 @@ impl Run {
             migrations,
         })
     }
+}
+
+fn not_asked() -> RunError {
+    RunError::Protocol("told with no round asked (call ask first)".into())
 }
 
 fn front_of(islands: &[IslandRun]) -> Vec<(usize, Individual)> {

@@ -1,0 +1,182 @@
+//! The archipelago's one generation loop, `Run` (issue #26): its ask/tell protocol and the order
+//! of a boundary, on ZDT1 (Zitzler, Deb and Thiele 2000) with two NSGA-II islands on a ring,
+//! migration every 2 generations, and a second stage with a bounds shrink at generation 3.
+
+use ascent_moo::algo::{AlgorithmSpec, MigrationRate, ReplacementPolicy, SelectionPolicy};
+use ascent_moo::archipelago::{
+    island_seed, topology_edges, ArchConfig, IslandPlan, MigrantHandling, MigrationConfig,
+    MigrationType, Shrink, ShrinkMode, Stage, Topology,
+};
+use ascent_moo::objective::ObjectiveExpr;
+use ascent_moo::run::{run_in_process, Plan, Run, RunError};
+use ascent_shared::benchmarks::{Benchmark, BenchmarkKind};
+use ascent_shared::Problem;
+
+fn plan(generations: u64) -> Plan {
+    let zdt1 = Benchmark::new(BenchmarkKind::Zdt1);
+    let spec: AlgorithmSpec = serde_json::from_str(r#"{"algorithm": "nsga2"}"#).unwrap();
+    let seed = 11;
+    let expr = |k: usize| ObjectiveExpr {
+        terms: vec![(1.0, k)],
+    };
+    Plan {
+        islands: (0..2)
+            .map(|i| IslandPlan {
+                algorithm: spec.clone(),
+                population: 8,
+                seed: island_seed(seed, i),
+            })
+            .collect(),
+        bounds: zdt1.bounds().clone(),
+        stages: vec![
+            Stage {
+                start_generation: 0,
+                names: vec!["f1".into(), "f2".into()],
+                exprs: vec![expr(0), expr(1)],
+                migration: None,
+                shrink: None,
+            },
+            Stage {
+                start_generation: 3,
+                names: vec!["f2".into(), "f1".into()],
+                exprs: vec![expr(1), expr(0)],
+                migration: None,
+                shrink: Some(Shrink {
+                    c: 0.1,
+                    mode: ShrinkMode::Range,
+                }),
+            },
+        ],
+        archipelago: ArchConfig {
+            n_islands: 2,
+            edges: topology_edges(Topology::Ring, 2, &[]),
+            migration: Some(MigrationConfig {
+                interval: 2,
+                rate: MigrationRate::Count(2),
+                selection: SelectionPolicy::Best,
+                replacement: ReplacementPolicy::Worst,
+                kind: MigrationType::P2p,
+                handling: MigrantHandling::Preserve,
+            }),
+            asynchronous: false,
+        },
+        seed,
+        generations,
+    }
+}
+
+fn evaluate(xs: &[Vec<f64>]) -> Vec<(Vec<f64>, bool)> {
+    let zdt1 = Benchmark::new(BenchmarkKind::Zdt1);
+    xs.iter()
+        .map(|x| (zdt1.fitness(x).expect("in bounds"), true))
+        .collect()
+}
+
+fn bits(islands: &[ascent_moo::archipelago::IslandRun]) -> Vec<u64> {
+    islands
+        .iter()
+        .flat_map(|i| i.algo.population().to_vec())
+        .flat_map(|ind| ind.x.into_iter().chain(ind.f))
+        .map(f64::to_bits)
+        .collect()
+}
+
+/// Asking twice before telling gives the same round; a tell with the wrong number of outcomes,
+/// or with no round asked, is refused with a message and leaves the run usable.
+#[test]
+fn ask_is_idempotent_and_a_wrong_tell_is_refused() {
+    let mut run = Run::new(plan(2)).unwrap();
+    assert!(!run.started());
+    let a = run.ask().unwrap();
+    let b = run.ask().unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.generation, 0);
+    assert_eq!(a.batches.len(), 2);
+    assert_eq!(a.len(), 16, "two populations of 8");
+    let mut out = evaluate(&a.vectors().cloned().collect::<Vec<_>>());
+    out.pop();
+    let e = run.tell(a.clone(), out).unwrap_err();
+    assert!(
+        matches!(&e, RunError::Protocol(m) if m.contains("15 outcomes for 16")),
+        "{e}"
+    );
+    let out = evaluate(&a.vectors().cloned().collect::<Vec<_>>());
+    let boundary = run
+        .tell(a, out)
+        .unwrap()
+        .expect("the initial populations end a boundary");
+    assert_eq!(boundary.generation, 0);
+    let e = run
+        .tell(
+            ascent_moo::Asks {
+                generation: 1,
+                batches: vec![],
+            },
+            vec![],
+        )
+        .unwrap_err();
+    assert!(matches!(e, RunError::Protocol(_)), "{e}");
+}
+
+/// One boundary per generation, in order; the stage starting at generation 3 re-scores, shrinks
+/// (one more round of the same generation, every island, inside the shrunk box) and reports its
+/// shrink and front; the barriers come at 2 and 4 (multiples of the interval, before the last
+/// generation); after the last boundary the run asks nothing more. Driving the Run by hand gives
+/// the same bits as run_in_process.
+#[test]
+fn boundaries_come_in_order_with_the_stage_start_and_the_barriers() {
+    let mut run = Run::new(plan(5)).unwrap();
+    let mut boundaries = Vec::new();
+    let mut rounds_at_3 = 0;
+    while let Some(asks) = run.ask() {
+        if asks.generation == 3 {
+            rounds_at_3 += 1;
+        }
+        let xs: Vec<Vec<f64>> = asks.vectors().cloned().collect();
+        if let Some(b) = run.tell(asks, evaluate(&xs)).unwrap() {
+            boundaries.push(b);
+        }
+    }
+    assert!(run.finished());
+    assert_eq!(run.completed(), 5);
+    assert_eq!(run.stage(), 1);
+    let gens: Vec<u64> = boundaries.iter().map(|b| b.generation).collect();
+    assert_eq!(gens, [0, 1, 2, 3, 4, 5]);
+    assert_eq!(rounds_at_3, 2, "generation 3 and its shrink round");
+    for b in &boundaries {
+        assert_eq!(
+            b.stage_start.is_some(),
+            b.generation == 3,
+            "{}",
+            b.generation
+        );
+        let migrated = !b.migrations.is_empty();
+        assert_eq!(
+            migrated,
+            b.generation == 2 || b.generation == 4,
+            "{}",
+            b.generation
+        );
+        assert!(b.migrations.iter().all(|m| m.generation == b.generation));
+    }
+    let start = boundaries[3].stage_start.as_ref().unwrap();
+    assert_eq!((start.previous, start.stage), (0, 1));
+    assert!(!start.front.is_empty());
+    let shrunk = start.shrunk.as_ref().expect("stage 1 shrinks");
+    for isl in run.islands() {
+        let b = isl.algo.bounds();
+        assert_eq!(b.lower, shrunk.record.lower);
+        assert!(isl.algo.population().iter().all(|m| m
+            .x
+            .iter()
+            .zip(&b.lower)
+            .zip(&b.upper)
+            .all(|((v, lo), hi)| lo <= v && v <= hi)));
+    }
+    let reference = run_in_process(plan(5), &mut |xs| evaluate(xs)).unwrap();
+    assert_eq!(bits(run.islands()), bits(&reference.islands));
+    let all: Vec<_> = boundaries.into_iter().flat_map(|b| b.migrations).collect();
+    assert_eq!(all, reference.migrations);
+    assert_eq!(reference.shrinks.len(), 1);
+    assert_eq!(run.evaluations(), reference.evaluations);
+}
