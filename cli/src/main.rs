@@ -8,12 +8,13 @@ use clap::{Parser, Subcommand};
 
 mod export;
 mod figures;
-mod mission;
+mod local;
 mod plot;
 mod progress;
 mod report;
 mod report_checks;
 mod report_fitness;
+mod report_mission;
 mod report_shrink;
 mod reproduce;
 mod service;
