@@ -11,7 +11,8 @@ use ascent_plots::{ControlCurve, Format};
 use ascent_proto::pb;
 use ascent_shared::ascent::{phase_name, AscentConfig, AscentProblem, Flight};
 use ascent_shared::guidance::{ControlParam, NodeLayout, ParameterSet};
-use ascent_shared::propagation::{Phase, Sample};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::Sample;
 use std::path::{Path, PathBuf};
 
 /// Nodes of the phases when a job file does not set them (the simulator's phase defaults:

@@ -12,7 +12,8 @@ use crate::reproduce::{toml_f64, Case, Catalogue, Selection, StoredIndividual, S
 use anyhow::{Context, Result};
 use ascent_plots::Format;
 use ascent_shared::ascent::{phase_name, AscentProblem, Flight};
-use ascent_shared::propagation::{Phase, Sample};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::Sample;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

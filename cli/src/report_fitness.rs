@@ -219,7 +219,7 @@ pub fn section_fitness(v: &Views) -> String {
         let (set, mode) = set_and_mode(runs[0].run);
         rows.push(row(&case.id, &set, &mode, &group_stats(&runs)));
         let phase_ok = crate::report::run_phase(runs[0].run)
-            == Some(ascent_shared::propagation::Phase::Acceleration);
+            == Some(ascent_shared::phase::Phase::Acceleration);
         let standard = phase_ok
             && case
                 .sets

@@ -13,7 +13,8 @@ use anyhow::{anyhow, Context, Result};
 use ascent_shared::ascent::{AscentConfig, AscentProblem, Flight, PhaseOverride};
 use ascent_shared::env::constants::{M0_TAKEOFF_KG, M_DRY_KG, ROCKET_ISP_S};
 use ascent_shared::objectives::{circularisation_delta_v_m_s, payload_kg};
-use ascent_shared::propagation::{Phase, ORBIT_ALT_M};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::ORBIT_ALT_M;
 use ascent_shared::Bounds;
 use std::fmt::Write as _;
 

@@ -11,7 +11,7 @@ use ascent_plots::{
     Format, PlotError,
 };
 use ascent_shared::benchmarks::{Benchmark, BenchmarkKind};
-use ascent_shared::propagation::Phase;
+use ascent_shared::phase::Phase;
 use std::path::PathBuf;
 
 fn main() {

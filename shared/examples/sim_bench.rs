@@ -17,7 +17,9 @@
 
 mod common;
 use ascent_shared::ascent::{AscentConfig, AscentProblem};
-use ascent_shared::propagation::{fly_reference, Phase, PropagationConfig, Simulator};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, Simulator};
+use ascent_shared::reference_flight::fly_reference;
 use ascent_shared::Problem;
 use common::thread_cpu_ns;
 use std::time::Instant;

@@ -5,7 +5,9 @@
 //! `cargo run --release -p ascent-shared --example trajectory_fingerprint` before and after.
 use ascent_shared::ascent::{AscentConfig, AscentProblem};
 use ascent_shared::guidance::ParameterSet;
-use ascent_shared::propagation::{fly_reference, Phase, PropagationConfig, Simulator};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, Simulator};
+use ascent_shared::reference_flight::fly_reference;
 use ascent_shared::Problem;
 fn fnv(s: &str) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;

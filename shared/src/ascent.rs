@@ -22,9 +22,10 @@ use crate::objectives::{
     evaluate_track, ConstraintLimits, ObjectiveError, ObjectiveSet, ObjectiveSpec, RawObjectives,
     TrackAccumulator, TrackExtras, TrackPoint, RAW_NAMES,
 };
+use crate::phase::Phase;
 use crate::problem::{Bounds, EvalError, Problem};
 use crate::propagation::{
-    Phase, PropagationConfig, RecordMode, Sample, Simulator, StopConditions, StopReason, Trajectory,
+    PropagationConfig, RecordMode, Sample, Simulator, StopConditions, StopReason, Trajectory,
 };
 use crate::vehicle::ALPHA_MAX_DEG;
 use crate::vehicle::{AeroOptions, TvcMode};
@@ -1241,13 +1242,13 @@ impl AscentProblem {
     }
 
     /// Flies the reference guidance of MODEL.md for this problem's phase
-    /// ([`crate::propagation::fly_reference`]: reference initial state and stop conditions; the
+    /// ([`crate::reference_flight::fly_reference`]: reference initial state and stop conditions; the
     /// pull-up is the Table 6.1 check, stopped at gamma < 0; the mission is flown as one merged
     /// trajectory). The objectives are measured against this problem's targets, and
     /// feasibility is judged by the same rules as [`AscentProblem::evaluate`] (the reference
     /// runs report `feasible: false` with their reasons where they miss).
     pub fn fly_reference(&self) -> Flight {
-        let traj = crate::propagation::fly_reference(self.phase, &self.sim);
+        let traj = crate::reference_flight::fly_reference(self.phase, &self.sim);
         let legs = vec![FlownLeg {
             phase: self.phase,
             trajectory: traj,

@@ -21,8 +21,10 @@ pub mod dynamics;
 pub mod env;
 pub mod guidance;
 pub mod objectives;
+pub mod phase;
 pub mod problem;
 pub mod propagation;
+pub mod reference_flight;
 pub mod vehicle;
 pub mod verification;
 

@@ -1,7 +1,7 @@
 //! Propagation: fixed-step RK4 (thesis section 6.2.1, Eq 6.3) of the inertial EOM with separate
 //! guidance and integration steps (Appendix B), zero-order hold of the guidance command, trim
-//! at every guidance step, stop conditions with refinement of the last step, flight phases and
-//! their reference cases (MODEL.md), and [`fly_reference`].
+//! at every guidance step, and stop conditions with refinement of the last step. The flight
+//! phases are [`crate::phase`]; their reference flights, [`crate::reference_flight`].
 //!
 //! Model choices (see shared/README.md "Flight model"):
 //! - Trim is solved once per guidance step (MODEL.md: "At every guidance evaluation the elevon
@@ -22,8 +22,8 @@ use crate::dynamics::{
     self, inertial_force_sc, point_mass_gravity_m_s2, project_to_runway, runway_normal_accel,
     BodyForces, Kinematics, SphericalState, State, StateDerivative,
 };
-use crate::env::constants::{G0_M_S2, M0_TAKEOFF_KG, M_DRY_KG, OMEGA_E_RAD_S, R_E_M};
-use crate::env::{gravity_accel_m_s2, relative_circular_speed_m_s, Us76};
+use crate::env::constants::{G0_M_S2, M_DRY_KG, OMEGA_E_RAD_S, R_E_M};
+use crate::env::{gravity_accel_m_s2, Us76};
 use crate::guidance::{Guidance, GuidanceCommand, GuidanceInput, GuidanceMode, ThrottleCommand};
 
 mod continuous;
@@ -31,21 +31,6 @@ use crate::vehicle::aero::{clamp_elevon_deg, HeldLiftDrag};
 use crate::vehicle::engine::PhiSegment;
 use crate::vehicle::{heat_rate_w_m2, AeroOptions, TrimInput, TvcMode, Vehicle, S_REF_M2};
 use serde::{Deserialize, Serialize};
-
-/// Flight phase (thesis section 7.7) or the whole mission.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Phase {
-    TakeOff,
-    Acceleration,
-    PullUp,
-    Mission,
-}
-
-/// Unknown phase name.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("unknown phase {0:?} (expected take-off, acceleration, pull-up or mission)")]
-pub struct PhaseParseError(pub String);
 
 /// Target altitude of the pull-up and the mission (ISS altitude, thesis Table 7.16), m.
 pub const ORBIT_ALT_M: f64 = 408_000.0;
@@ -73,138 +58,6 @@ pub const CONTINUOUS_REVISION: u32 = 4;
 /// is followed exactly (trimmed flight is unchanged), a faster one (a branch ending at a fold)
 /// is reached at this rate, untrimmed meanwhile. Hold mode has no actuator model.
 pub const ELEVON_RATE_DEG_S: f64 = 20.0;
-
-impl Phase {
-    pub const ALL: [Phase; 4] = [
-        Phase::TakeOff,
-        Phase::Acceleration,
-        Phase::PullUp,
-        Phase::Mission,
-    ];
-
-    /// Parses `take-off | acceleration | pull-up | mission` (also `takeoff`, `pullup`).
-    pub fn parse(s: &str) -> Result<Self, PhaseParseError> {
-        match s.trim().to_ascii_lowercase().replace('_', "-").as_str() {
-            "take-off" | "takeoff" => Ok(Phase::TakeOff),
-            "acceleration" | "atmospheric-acceleration" => Ok(Phase::Acceleration),
-            "pull-up" | "pullup" => Ok(Phase::PullUp),
-            "mission" => Ok(Phase::Mission),
-            _ => Err(PhaseParseError(s.to_string())),
-        }
-    }
-
-    pub fn name(&self) -> &'static str {
-        match self {
-            Phase::TakeOff => "take-off",
-            Phase::Acceleration => "acceleration",
-            Phase::PullUp => "pull-up",
-            Phase::Mission => "mission",
-        }
-    }
-
-    /// Initial spherical state and mass of the phase's optimisation problem (Tables 7.12, 7.14,
-    /// 7.16; the mission starts like the take-off). Equator, heading east, t = 0.
-    pub fn initial_spherical(&self) -> (SphericalState, f64) {
-        let east = std::f64::consts::FRAC_PI_2;
-        let s = |alt_m: f64, vel_m_s: f64, gamma_deg: f64| SphericalState {
-            alt_m,
-            vel_m_s,
-            gamma_rad: gamma_deg.to_radians(),
-            chi_rad: east,
-            lon_rad: 0.0,
-            lat_rad: 0.0,
-        };
-        match self {
-            Phase::TakeOff | Phase::Mission => (s(0.0, 170.0, 0.1), M0_TAKEOFF_KG),
-            Phase::Acceleration => (s(350.0, 220.0, 25.0), 135_563.0),
-            Phase::PullUp => (s(48_000.0, 7_000.0, 0.1), 71_525.0),
-        }
-    }
-
-    /// Initial state of the phase's optimisation problem ([`Phase::initial_spherical`]).
-    pub fn initial_state(&self) -> State {
-        let (sph, m) = self.initial_spherical();
-        dynamics::from_spherical(&sph, 0.0, m)
-    }
-
-    /// Initial state of the MODEL.md reference case: equal to [`Phase::initial_state`] except
-    /// for the pull-up check of Table 6.1 row 1 (V 7,000 m/s, h 47,542 m, m 71,174 kg,
-    /// gamma 0.12 deg).
-    pub fn reference_initial_state(&self) -> State {
-        match self {
-            Phase::PullUp => {
-                let sph = SphericalState {
-                    alt_m: 47_542.0,
-                    vel_m_s: 7_000.0,
-                    gamma_rad: 0.12f64.to_radians(),
-                    chi_rad: std::f64::consts::FRAC_PI_2,
-                    lon_rad: 0.0,
-                    lat_rad: 0.0,
-                };
-                dynamics::from_spherical(&sph, 0.0, 71_174.0)
-            }
-            _ => self.initial_state(),
-        }
-    }
-
-    /// Target altitude and relative velocity of the phase (Tables 7.12, 7.14, 7.16; the
-    /// orbit velocity is the relative circular speed at 408 km, MODEL.md).
-    pub fn target(&self) -> (f64, f64) {
-        match self {
-            Phase::TakeOff => (350.0, 220.0),
-            Phase::Acceleration => (48_000.0, 7_000.0),
-            Phase::PullUp | Phase::Mission => {
-                (ORBIT_ALT_M, relative_circular_speed_m_s(ORBIT_ALT_M))
-            }
-        }
-    }
-
-    /// E_final = g0 h_f + V_f^2 / 2 of the phase target, J/kg.
-    pub fn e_final_j_kg(&self) -> f64 {
-        let (h, v) = self.target();
-        specific_energy_j_kg(h, v)
-    }
-
-    /// Stop conditions of the phase: take-off and acceleration stop at the target velocity
-    /// (thesis L3271: the velocity is a stop condition for these phases), the pull-up stops
-    /// when gamma < 0 or the orbit altitude is reached, the mission at the orbit altitude or
-    /// when gamma < 0 once the pull-up velocity (7,000 m/s) has been reached.
-    pub fn stop_conditions(&self) -> StopConditions {
-        let base = StopConditions {
-            e_final_j_kg: self.e_final_j_kg(),
-            ..StopConditions::default()
-        };
-        match self {
-            Phase::TakeOff => StopConditions {
-                target_vel_m_s: Some(self.target().1),
-                runway: true,
-                ..base
-            },
-            Phase::Acceleration => StopConditions {
-                target_vel_m_s: Some(self.target().1),
-                ..base
-            },
-            Phase::PullUp => StopConditions {
-                target_alt_m: Some(ORBIT_ALT_M),
-                stop_on_gamma_negative: true,
-                ..base
-            },
-            Phase::Mission => StopConditions {
-                target_alt_m: Some(ORBIT_ALT_M),
-                stop_on_gamma_negative: true,
-                gamma_check_arm_vel_m_s: 7_000.0,
-                runway: true,
-                ..base
-            },
-        }
-    }
-}
-
-impl std::fmt::Display for Phase {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
 
 /// E = g0 h + V^2 / 2 (Eq 4.41 with g = g0, V relative), J/kg.
 #[inline]
@@ -296,7 +149,9 @@ impl Default for StopConditions {
             target_vel_m_s: None,
             target_e_hat: None,
             target_alt_m: None,
-            e_final_j_kg: Phase::Acceleration.e_final_j_kg(),
+            // The acceleration phase's E_final (crate::phase::Phase::Acceleration, 48 km at
+            // 7,000 m/s; checked equal by a test there).
+            e_final_j_kg: specific_energy_j_kg(48_000.0, 7_000.0),
             min_alt_m: 0.0,
             dry_mass_kg: M_DRY_KG,
             stop_on_gamma_negative: false,
@@ -1508,69 +1363,6 @@ fn sanitize_state(s: &State) -> State {
         mass_kg: f(s.mass_kg),
         heat_load_j_m2: f(s.heat_load_j_m2),
     }
-}
-
-/// Flies the MODEL.md reference case of `phase` with its reference guidance, from
-/// [`Phase::reference_initial_state`] with [`Phase::stop_conditions`]. The mission is flown as
-/// take-off, acceleration and pull-up in sequence, each phase starting from the previous final
-/// state; the samples are concatenated and the summary fields combined.
-pub fn fly_reference(phase: Phase, sim: &Simulator) -> Trajectory {
-    use crate::guidance::reference;
-    match phase {
-        Phase::Mission => {
-            let parts = [Phase::TakeOff, Phase::Acceleration, Phase::PullUp];
-            let mut y = Phase::TakeOff.reference_initial_state();
-            let mut total: Option<Trajectory> = None;
-            for p in parts {
-                let mut g = reference::guidance(p);
-                let mut stop = p.stop_conditions();
-                stop.e_final_j_kg = Phase::Mission.e_final_j_kg();
-                let t = sim.propagate(&y, g.as_mut(), &stop);
-                y = t.final_state;
-                let nominal = t.stop_reason.is_nominal();
-                total = Some(match total {
-                    None => t,
-                    Some(acc) => merge(acc, t),
-                });
-                if !nominal {
-                    break;
-                }
-            }
-            total.unwrap_or_else(|| {
-                let mut g = reference::guidance(Phase::TakeOff);
-                sim.propagate(&y, g.as_mut(), &Phase::TakeOff.stop_conditions())
-            })
-        }
-        _ => {
-            let mut g = reference::guidance(phase);
-            sim.propagate(
-                &phase.reference_initial_state(),
-                g.as_mut(),
-                &phase.stop_conditions(),
-            )
-        }
-    }
-}
-
-fn merge(mut a: Trajectory, b: Trajectory) -> Trajectory {
-    // The first sample of `b` repeats the final sample of `a`.
-    let skip = usize::from(!a.samples.is_empty() && !b.samples.is_empty());
-    a.samples.extend(b.samples.into_iter().skip(skip));
-    a.stop_reason = b.stop_reason;
-    a.final_state = b.final_state;
-    a.final_sample = b.final_sample;
-    a.untrimmed_time_s += b.untrimmed_time_s;
-    a.max_residual_moment_nm = a.max_residual_moment_nm.max(b.max_residual_moment_nm);
-    a.max_q_pa = a.max_q_pa.max(b.max_q_pa);
-    a.max_qdot_w_m2 = a.max_qdot_w_m2.max(b.max_qdot_w_m2);
-    a.max_n_a_g = a.max_n_a_g.max(b.max_n_a_g);
-    a.max_gamma_rad = a.max_gamma_rad.max(b.max_gamma_rad);
-    a.max_alt_m = a.max_alt_m.max(b.max_alt_m);
-    a.liftoff_vel_m_s = a.liftoff_vel_m_s.or(b.liftoff_vel_m_s);
-    a.liftoff_t_s = a.liftoff_t_s.or(b.liftoff_t_s);
-    a.n_guidance_steps += b.n_guidance_steps;
-    a.n_rk4_steps += b.n_rk4_steps;
-    a
 }
 
 /// Earth rotation rate (re-exported for guidance laws), rad/s.

@@ -10,8 +10,9 @@
 use ascent_shared::ascent::{AscentConfig, AscentProblem, FeasibilitySettings};
 use ascent_shared::guidance::reference;
 use ascent_shared::objectives::{raw_index, TRIM_TOLERANCE_NM};
+use ascent_shared::phase::Phase;
 use ascent_shared::propagation::{
-    Phase, PropagationConfig, RecordMode, Simulator, StopConditions, StopReason,
+    PropagationConfig, RecordMode, Simulator, StopConditions, StopReason,
 };
 
 const BENCH_X_JSON: &str = include_str!("../data/bench_x.json");

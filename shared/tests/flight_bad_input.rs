@@ -5,7 +5,8 @@ use ascent_shared::dynamics::State;
 use ascent_shared::guidance::{
     ConstantGuidance, Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand,
 };
-use ascent_shared::propagation::{Phase, PropagationConfig, Simulator, StopReason};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, Simulator, StopReason};
 use ascent_shared::vehicle::TvcMode;
 
 fn sim() -> Simulator {

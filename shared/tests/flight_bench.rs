@@ -5,7 +5,8 @@
 //! `cargo test --release -p ascent-shared --test flight_bench -- --ignored --nocapture`.
 
 use ascent_shared::guidance::{reference, NodeLayout, NodeValues, ParameterSet};
-use ascent_shared::propagation::{Phase, PropagationConfig, RecordMode, Simulator};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, RecordMode, Simulator};
 use std::time::Instant;
 
 /// On-CPU time of this thread (Linux schedstat), ns: robust to other processes on the machine.

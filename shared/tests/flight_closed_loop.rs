@@ -7,7 +7,7 @@ use ascent_shared::ascent::{
     AscentConfig, AscentProblem, ControlBounds, InitialControls, PropagationSettings,
 };
 use ascent_shared::guidance::{ParameterSet, Steering};
-use ascent_shared::propagation::Phase;
+use ascent_shared::phase::Phase;
 use ascent_shared::Problem;
 
 /// The 18 closed-loop sets: names, parse round trip, the Table 4.1 thrust settings, and the

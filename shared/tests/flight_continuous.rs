@@ -7,7 +7,8 @@
 use ascent_shared::ascent::{AscentConfig, AscentProblem};
 use ascent_shared::guidance::{reference, GuidanceMode};
 use ascent_shared::objectives::raw_index;
-use ascent_shared::propagation::{Phase, PropagationConfig, Simulator, StopReason};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, Simulator, StopReason};
 
 const BENCH_X_JSON: &str = include_str!("../data/bench_x.json");
 

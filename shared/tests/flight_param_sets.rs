@@ -7,7 +7,8 @@ use ascent_shared::guidance::{
     ControlParam, NodeLayout, NodeValues, ParameterSet, ThrottleLimits, ThrustDirection,
     ThrustMagnitude,
 };
-use ascent_shared::propagation::{Phase, PropagationConfig, Simulator, StopReason, Trajectory};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, Simulator, StopReason, Trajectory};
 
 fn sim() -> Simulator {
     Simulator::new(PropagationConfig {

@@ -6,9 +6,9 @@
 //! for this model, with the tolerances given at each assertion, and every run prints the
 //! achieved numbers next to the thesis's.
 
-use ascent_shared::propagation::{
-    fly_reference, Phase, PropagationConfig, Sample, Simulator, StopReason, Trajectory,
-};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, Sample, Simulator, StopReason, Trajectory};
+use ascent_shared::reference_flight::fly_reference;
 
 fn sim() -> Simulator {
     Simulator::new(PropagationConfig::default())

@@ -5,7 +5,9 @@
 //! Set `TRACE=take-off|acceleration|pull-up|mission` to also print a time history.
 
 use ascent_shared::guidance::reference::AccelerationReference;
-use ascent_shared::propagation::{fly_reference, Phase, PropagationConfig, Simulator, Trajectory};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, Simulator, Trajectory};
+use ascent_shared::reference_flight::fly_reference;
 use ascent_shared::vehicle::AeroOptions;
 
 fn line(phase: Phase, name: &str, t: &Trajectory) {

@@ -4,9 +4,9 @@
 //! (the final velocity is the stop condition and is met exactly by the last-step refinement).
 //! Also prints the effect of halving only the integration step (Table B.1 analogue).
 
-use ascent_shared::propagation::{
-    fly_reference, Phase, PropagationConfig, RecordMode, Simulator, StopReason,
-};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::{PropagationConfig, RecordMode, Simulator, StopReason};
+use ascent_shared::reference_flight::fly_reference;
 
 fn run(g: f64, i: f64) -> (f64, f64, f64, f64) {
     let sim = Simulator::new(PropagationConfig {

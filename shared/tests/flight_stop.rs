@@ -5,8 +5,9 @@
 use ascent_shared::dynamics::{from_spherical, SphericalState};
 use ascent_shared::env::constants::M_DRY_KG;
 use ascent_shared::guidance::{ConstantGuidance, GuidanceCommand, ThrottleCommand};
+use ascent_shared::phase::Phase;
 use ascent_shared::propagation::{
-    Phase, PropagationConfig, RecordMode, Sample, Simulator, StopConditions, StopReason,
+    PropagationConfig, RecordMode, Sample, Simulator, StopConditions, StopReason,
 };
 use ascent_shared::vehicle::TvcMode;
 

@@ -5,7 +5,8 @@
 
 use ascent_shared::ascent::{AscentConfig, AscentError, AscentProblem, ControlBounds};
 use ascent_shared::objectives::{raw_index, RAW_NAMES};
-use ascent_shared::propagation::{Phase, StopReason};
+use ascent_shared::phase::Phase;
+use ascent_shared::propagation::StopReason;
 use ascent_shared::{EvalError, Problem};
 
 /// The benchmark decision vector (also used by `ascent simulate --bench`).

@@ -1,14 +1,16 @@
 //! Small real data sets for the plot tests and the `plot_demo` example: ZDT1 and DTLZ2
 //! evaluations from `ascent_shared::benchmarks`, exact 2-D hypervolumes of them, a reference
-//! trajectory from `ascent_shared::propagation::fly_reference` and guidance nodes sampled from
+//! trajectory from `ascent_shared::reference_flight::fly_reference` and guidance nodes sampled from
 //! it and interpolated with the guidance's monotone Hermite spline. Deterministic (no RNG).
 #![allow(dead_code)]
 
 use ascent_plots::ControlCurve;
 use ascent_shared::benchmarks::{Benchmark, BenchmarkKind};
 use ascent_shared::guidance::MonotoneHermite;
+use ascent_shared::phase::Phase;
 use ascent_shared::propagation::Sample;
-use ascent_shared::propagation::{fly_reference, Phase, PropagationConfig, Simulator, Trajectory};
+use ascent_shared::propagation::{PropagationConfig, Simulator, Trajectory};
+use ascent_shared::reference_flight::fly_reference;
 use ascent_shared::Problem;
 
 /// A hypervolume history: label, (generation, hypervolume).

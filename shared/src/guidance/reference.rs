@@ -9,7 +9,7 @@ use super::{
     Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand, ThrottleLaw, ThrottleLimits,
 };
 use crate::env::constants::{G0_M_S2, OMEGA_E_RAD_S};
-use crate::propagation::Phase;
+use crate::phase::Phase;
 use crate::vehicle::{TrimInput, TvcMode, S_REF_M2};
 
 /// Proportional and integral gains of Eq 4.33 (Mooij 1998), 1/s and 1/s^2.
@@ -455,7 +455,7 @@ impl Guidance for PullUpReference {
 }
 
 /// The three reference guidances in sequence, switching at 220 m/s (take-off -> acceleration)
-/// and 7,000 m/s (acceleration -> pull-up). [`crate::propagation::fly_reference`] flies the
+/// and 7,000 m/s (acceleration -> pull-up). [`crate::reference_flight::fly_reference`] flies the
 /// mission phase by phase instead; this is for callers that want one propagation.
 #[derive(Clone, Copy, Debug)]
 pub struct MissionReference {
