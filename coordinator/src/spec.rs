@@ -372,22 +372,47 @@ pub fn validate_archipelago(
             asynchronous,
         });
     }
+    let migration = validate_migration(
+        m,
+        "archipelago.migration",
+        spec.topology,
+        &edges,
+        populations,
+    )?;
+    Ok(ArchConfig {
+        n_islands: n,
+        edges,
+        migration: Some(migration),
+        asynchronous,
+    })
+}
+
+/// Validates a migration policy `m` (given as `field`, e.g. `archipelago.migration`) over
+/// `edges` (not empty) of `topology` for islands of the given populations: `interval >= 1` and
+/// a rate of at least one individual and at most the smallest source island.
+fn validate_migration(
+    m: &MigrationSpec,
+    field: &str,
+    topology: Topology,
+    edges: &[Edge],
+    populations: &[usize],
+) -> Result<MigrationConfig, SpecError> {
     if m.interval == 0 {
         return Err(err(
-            "archipelago.migration.interval",
+            format!("{field}.interval"),
             format!(
                 "must be >= 1 with topology {:?} (use topology \"unconnected\" for no migration)",
-                spec.topology
+                topology
             ),
         ));
     }
     let selection: SelectionPolicy = parse_kebab(
-        "archipelago.migration.selection",
+        &format!("{field}.selection"),
         &m.selection,
         "\"best\", \"best-kill\", \"random\"",
     )?;
     let replacement: ReplacementPolicy = parse_kebab(
-        "archipelago.migration.replacement",
+        &format!("{field}.replacement"),
         &m.replacement,
         "\"worst\", \"fair\", \"random\"",
     )?;
@@ -396,7 +421,7 @@ pub fn validate_archipelago(
         "broadcast" => MigrationType::Broadcast,
         other => {
             return Err(err(
-                "archipelago.migration.type",
+                format!("{field}.type"),
                 format!("unknown value {other:?}; expected \"p2p\" or \"broadcast\""),
             ))
         }
@@ -406,7 +431,7 @@ pub fn validate_archipelago(
         "evict" => MigrantHandling::Evict,
         other => {
             return Err(err(
-                "archipelago.migration.handling",
+                format!("{field}.handling"),
                 format!("unknown value {other:?}; expected \"preserve\" or \"evict\""),
             ))
         }
@@ -417,13 +442,13 @@ pub fn validate_archipelago(
     let rate = if m.fraction != 0.0 {
         if m.migrants != 0 {
             return Err(err(
-                "archipelago.migration.fraction",
+                format!("{field}.fraction"),
                 "give either migrants (a count) or fraction, not both",
             ));
         }
         if !(m.fraction.is_finite() && m.fraction > 0.0 && m.fraction <= 1.0) {
             return Err(err(
-                "archipelago.migration.fraction",
+                format!("{field}.fraction"),
                 format!("must be in (0, 1], got {}", m.fraction),
             ));
         }
@@ -431,7 +456,7 @@ pub fn validate_archipelago(
         for &s in &sources {
             if rate.count(populations[s]).unwrap_or(0) == 0 {
                 return Err(err(
-                    "archipelago.migration.fraction",
+                    format!("{field}.fraction"),
                     format!(
                         "{} of island {s}'s population {} rounds to no migrant",
                         m.fraction, populations[s]
@@ -443,17 +468,17 @@ pub fn validate_archipelago(
     } else {
         if m.migrants == 0 {
             return Err(err(
-                "archipelago.migration.migrants",
+                format!("{field}.migrants"),
                 format!(
                     "must be >= 1 with topology {:?} (or give fraction)",
-                    spec.topology
+                    topology
                 ),
             ));
         }
         for &s in &sources {
             if m.migrants as usize > populations[s] {
                 return Err(err(
-                    "archipelago.migration.migrants",
+                    format!("{field}.migrants"),
                     format!(
                         "{} is larger than island {s} (population {})",
                         m.migrants, populations[s]
@@ -463,18 +488,13 @@ pub fn validate_archipelago(
         }
         MigrationRate::Count(m.migrants as usize)
     };
-    Ok(ArchConfig {
-        n_islands: n,
-        edges,
-        migration: Some(MigrationConfig {
-            interval: u64::from(m.interval),
-            rate,
-            selection,
-            replacement,
-            kind,
-            handling,
-        }),
-        asynchronous,
+    Ok(MigrationConfig {
+        interval: u64::from(m.interval),
+        rate,
+        selection,
+        replacement,
+        kind,
+        handling,
     })
 }
 
@@ -800,13 +820,13 @@ impl JobSpec {
                     "the topology has no edge: there is no migration to change",
                 ));
             }
-            let mut a = arch.clone();
-            a.migration = m.clone();
-            let c = validate_archipelago(&a, &pops).map_err(|mut e| {
-                e.field = e.field.replacen("archipelago.migration", &field, 1);
-                e
-            })?;
-            stages[i].migration = c.migration;
+            stages[i].migration = Some(validate_migration(
+                m,
+                &field,
+                arch.topology,
+                &archipelago.edges,
+                &pops,
+            )?);
         }
         let on_poison = match self.on_poison.as_str() {
             "" | "worst" => OnPoison::Worst,
