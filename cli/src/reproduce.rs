@@ -1431,6 +1431,7 @@ generations = 500
             )
             .unwrap(),
         );
+        cont.hash = spec_hash(&cont.spec).unwrap();
         assert!(flies_continuous(&cont.spec) && !flies_continuous(&job.spec));
         let mut c = stored_for(&cont, pb::JobState::Succeeded);
         write_stored(&out, &c).unwrap();
