@@ -233,6 +233,43 @@ pub fn command(name: &str, log: &str, envs: &[(&str, &str)]) -> Command {
     cmd
 }
 
+/// A test's temporary directory ([`temp_dir`]), removed when dropped.
+pub struct TestDir(pub PathBuf);
+
+impl TestDir {
+    pub fn new(tag: &str) -> Self {
+        TestDir(temp_dir(tag))
+    }
+
+    /// Writes `content` to `name` in the directory; returns its path.
+    pub fn file(&self, name: &str, content: &str) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, content).expect("write test file");
+        p
+    }
+
+    /// [`TestDir::file`], the path as a command-line argument.
+    pub fn file_arg(&self, name: &str, content: &str) -> String {
+        self.file(name, content).display().to_string()
+    }
+
+    /// The path of `name` in the directory, as a command-line argument.
+    pub fn s(&self, name: &str) -> String {
+        self.0.join(name).display().to_string()
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Owned copies of string literals (command-line arguments).
+pub fn strings(a: &[&str]) -> Vec<String> {
+    a.iter().map(|s| s.to_string()).collect()
+}
+
 /// A fresh temporary directory.
 pub fn temp_dir(tag: &str) -> PathBuf {
     static N: AtomicUsize = AtomicUsize::new(0);

@@ -20,12 +20,11 @@ use ascent_coordinator::archipelago::run_spec_in_process;
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::netns::{ip, net_or_skip, Net};
 use ascent_e2e::{
-    connect_auth, job, result_hash, run_job, temp_dir, wait_for_workers_with, zdt1_toml,
-    AuthChannel, ClientAuth, Proc,
+    connect_auth, job, result_hash, run_job, strings, wait_for_workers_with, zdt1_toml,
+    AuthChannel, ClientAuth, Proc, TestDir as Dir,
 };
 use ascent_proto::pb;
 use std::io::BufRead;
-use std::path::PathBuf;
 use std::process::Stdio;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -44,33 +43,6 @@ const CLIENT_TOKEN: &str = "client-token-netns-0123456789abcdef";
 const WORKER_TOKEN: &str = "worker-token-netns-0123456789abcdef";
 
 type Client = pb::coordinator_client::CoordinatorClient<AuthChannel>;
-
-/// A temporary directory removed on drop.
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(tag: &str) -> Self {
-        Dir(temp_dir(tag))
-    }
-    fn file(&self, name: &str, content: &str) -> String {
-        let p = self.0.join(name);
-        std::fs::write(&p, content).expect("write test file");
-        p.display().to_string()
-    }
-    fn s(&self, name: &str) -> String {
-        self.0.join(name).display().to_string()
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn strings(a: &[&str]) -> Vec<String> {
-    a.iter().map(|s| s.to_string()).collect()
-}
 
 async fn bounded<F: std::future::Future<Output = ()>>(f: F) {
     ascent_e2e::binaries();
@@ -204,11 +176,14 @@ async fn mutual_tls_between_hosts_by_name() {
         let dir = Dir::new("netns-tls");
         let hosts = &net.hosts;
         let ca = Ca::new();
-        let ca_file = dir.file("ca.pem", &ca.pem);
+        let ca_file = dir.file_arg("ca.pem", &ca.pem);
         let (cert, key) = ca.leaf(&[&hosts[0].name, &hosts[0].ip]);
-        let (co_cert, co_key) = (dir.file("co.pem", &cert), dir.file("co.key", &key));
+        let (co_cert, co_key) = (dir.file_arg("co.pem", &cert), dir.file_arg("co.key", &key));
         let client = ca.leaf(&["ascent-client"]);
-        let (cl_cert, cl_key) = (dir.file("cl.pem", &client.0), dir.file("cl.key", &client.1));
+        let (cl_cert, cl_key) = (
+            dir.file_arg("cl.pem", &client.0),
+            dir.file_arg("cl.key", &client.1),
+        );
         let co_url = format!("https://{}:{COORDINATOR_PORT}", hosts[0].name);
         let (_co, _) = net.spawn(
             0,
@@ -241,8 +216,8 @@ async fn mutual_tls_between_hosts_by_name() {
         for (i, host) in hosts.iter().enumerate().skip(1) {
             let (cert, key) = ca.leaf(&[&host.name]);
             let (w_cert, w_key) = (
-                dir.file(&format!("w{i}.pem"), &cert),
-                dir.file(&format!("w{i}.key"), &key),
+                dir.file_arg(&format!("w{i}.pem"), &cert),
+                dir.file_arg(&format!("w{i}.key"), &key),
             );
             let url = format!("https://{}:{WORKER_PORT}", host.name);
             let (w, _) = net.spawn(
@@ -453,8 +428,8 @@ async fn partitioned_worker_run(net: &Net) {
     const GENERATIONS: u32 = 80;
     let dir = Dir::new("netns-part");
     let hosts = &net.hosts;
-    let client_token = dir.file("client.token", &format!("{CLIENT_TOKEN}\n"));
-    let worker_token = dir.file("worker.token", &format!("{WORKER_TOKEN}\n"));
+    let client_token = dir.file_arg("client.token", &format!("{CLIENT_TOKEN}\n"));
+    let worker_token = dir.file_arg("worker.token", &format!("{WORKER_TOKEN}\n"));
     let co_url = format!("http://{}:{COORDINATOR_PORT}", hosts[0].ip);
     let mut cmd = net.command(0, "ascent-coordinator", "info", &[("NO_COLOR", "1")]);
     cmd.stderr(Stdio::piped());

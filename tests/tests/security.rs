@@ -10,43 +10,15 @@
 
 use ascent_coordinator::spec::JobSpec;
 use ascent_e2e::{
-    command, connect_auth, direct_run, job, run_job, start_worker_with, temp_dir, try_connect_auth,
-    wait_for_workers_with, zdt1_toml, AuthChannel, ClientAuth, Proc,
+    command, connect_auth, direct_run, job, run_job, start_worker_with, strings, try_connect_auth,
+    wait_for_workers_with, zdt1_toml, AuthChannel, ClientAuth, Proc, TestDir as Dir,
 };
 use ascent_proto::pb;
-use std::path::PathBuf;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 const CLIENT_TOKEN: &str = "client-token-e2e-0123456789abcdef";
 const WORKER_TOKEN: &str = "worker-token-e2e-0123456789abcdef";
-
-/// A temporary directory removed on drop.
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(tag: &str) -> Self {
-        Dir(temp_dir(tag))
-    }
-    fn file(&self, name: &str, content: &str) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, content).expect("write test file");
-        p
-    }
-    fn s(&self, name: &str) -> String {
-        self.0.join(name).display().to_string()
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn strings(a: &[&str]) -> Vec<String> {
-    a.iter().map(|s| s.to_string()).collect()
-}
 
 /// A coordinator on 127.0.0.1:0 with `args`, `envs`; reads `lines` stdout lines.
 fn coordinator(
