@@ -3,7 +3,7 @@
 //! events (kept for late watchers and written to the run directory), cancellation and results.
 //! The coordinator never evaluates a decision vector itself: with no worker it waits.
 
-use crate::algo::{self, Algorithm, Individual};
+use crate::algo::{self, Individual};
 use crate::archipelago::{self as arch, Boundary, IslandRun, MigrationRecord, Migrator, Run};
 use crate::checkpoint::{self as ckpt, Checkpoint};
 use crate::dispatch::{DispatchError, DispatchOptions, EvalOutcome, WorkerPool};
@@ -507,8 +507,10 @@ fn metrics(islands: &[IslandRun], reference: &[f64]) -> Metrics {
             diversity: isl.diversity(),
         });
     }
-    let algos: Vec<&dyn Algorithm> = islands.iter().map(|i| i.algo.as_ref()).collect();
-    let front: Vec<Vec<f64>> = union_front(&algos).into_iter().map(|(_, i)| i.f).collect();
+    let front: Vec<Vec<f64>> = arch::islands_front(islands)
+        .into_iter()
+        .map(|(_, i)| i.f)
+        .collect();
     Metrics {
         hypervolume: front_hypervolume(&front, reference),
         best,
@@ -1136,7 +1138,6 @@ impl Loop {
     }
 
     fn result(&self, islands: &[IslandRun], state: pb::JobState, message: String) -> pb::JobResult {
-        let algos: Vec<&dyn Algorithm> = islands.iter().map(|i| i.algo.as_ref()).collect();
         let to_pb = |island: usize, ind: &Individual| {
             let (raw, feasible) = islands[island]
                 .lookup(&ind.x)
@@ -1150,7 +1151,7 @@ impl Loop {
                 island: island as u32,
             }
         };
-        let front: Vec<pb::Individual> = union_front(&algos)
+        let front: Vec<pb::Individual> = arch::islands_front(islands)
             .iter()
             .map(|(i, ind)| to_pb(*i, ind))
             .collect();

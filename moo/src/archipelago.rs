@@ -565,6 +565,12 @@ pub fn build_islands(
         .collect()
 }
 
+/// [`union_front`] of the islands of a run.
+pub fn islands_front(islands: &[IslandRun]) -> Vec<(usize, Individual)> {
+    let algos: Vec<&dyn Algorithm> = islands.iter().map(|i| i.algo.as_ref()).collect();
+    union_front(&algos)
+}
+
 /// The result front of a set of islands: the non-dominated members of the union of the
 /// islands' fronts (population ∪ archive), in island order.
 pub fn union_front(algos: &[&dyn Algorithm]) -> Vec<(usize, Individual)> {

@@ -20,9 +20,9 @@
 //! depends on the other islands' batches or on the evaluation order. No I/O, no clock, no
 //! randomness beyond the islands' and the migrator's seeded generators.
 
-use crate::algo::{AlgoError, Algorithm, Individual};
+use crate::algo::{AlgoError, Individual};
 use crate::archipelago::{
-    apply_shrink, build_islands, migrate_islands, stage_at, switch_stage, tell_raw, union_front,
+    apply_shrink, build_islands, islands_front, migrate_islands, stage_at, switch_stage, tell_raw,
     ArchConfig, IslandPlan, IslandRun, MigrationRecord, Migrator, ShrinkRecord, Shrunk, Stage,
     FAILED_RAW_VALUE,
 };
@@ -73,7 +73,7 @@ pub struct StageStart {
     pub stage: usize,
     /// The bounds shrink it made, if it has one (its round is evaluated already).
     pub shrunk: Option<Shrunk>,
-    /// The result front ([`union_front`]) once the stage started and before the migration.
+    /// The result front ([`islands_front`]) once the stage started and before the migration.
     pub front: Vec<(usize, Individual)>,
 }
 
@@ -231,7 +231,7 @@ impl Run {
 
     /// The result front (non-dominated union of the islands' fronts, in island order).
     pub fn front(&self) -> Vec<(usize, Individual)> {
-        front_of(&self.islands)
+        islands_front(&self.islands)
     }
 
     /// The next round to evaluate, or `None` when the run is finished. Asking again before
@@ -351,7 +351,7 @@ impl Run {
                 previous,
                 stage: self.stage,
                 shrunk: self.pending_shrink.take(),
-                front: front_of(&self.islands),
+                front: islands_front(&self.islands),
             }
         });
         let migrations = if self.migrator.due(g, self.plan.generations) {
@@ -373,11 +373,6 @@ fn not_asked() -> RunError {
     RunError::Protocol("told with no round asked (call ask first)".into())
 }
 
-fn front_of(islands: &[IslandRun]) -> Vec<(usize, Individual)> {
-    let algos: Vec<&dyn Algorithm> = islands.iter().map(|i| i.algo.as_ref()).collect();
-    union_front(&algos)
-}
-
 /// Maps a batch of decision vectors to (raw vector, feasible), in order.
 pub type RawEvaluator<'a> = dyn FnMut(&[Vec<f64>]) -> Vec<(Vec<f64>, bool)> + 'a;
 
@@ -395,7 +390,7 @@ impl InProcessRun {
     /// The result front (non-dominated union of the islands' fronts, in island order), as the
     /// job result reports it: (island, individual).
     pub fn front(&self) -> Vec<(usize, Individual)> {
-        front_of(&self.islands)
+        islands_front(&self.islands)
     }
 }
 
