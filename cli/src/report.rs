@@ -686,7 +686,9 @@ fn section_header(ctx: &Ctx, meta: &ReportMeta, stored: &[StoredRun]) -> String 
                      stage, the closed-loop alpha a state lagged by 0.25 s, the trim continued \
                      along its branch; revision 3: the lag 0.5 s; revision 4: the elevon rate-limited \
                      to 20 deg/s, the reference laws' latitude and heading at every stage, the stop \
-                     located inside the step); their stored objectives are those of their revision, while the \
+                     located inside the step; revision 5: the gamma-law's integral stops while the \
+                     alpha it asks for is beyond the steering range, not while the lagged alpha is \
+                     within 1e-12 rad of it); their stored objectives are those of their revision, while the \
                      trajectories re-flown for the figures and final states are this build's"
                 )
             } else {

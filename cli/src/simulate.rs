@@ -36,9 +36,10 @@ pub struct SimulateArgs {
     /// Write a JSON summary (final state, extrema, fuel, payload, objectives).
     #[arg(long, value_name = "FILE")]
     pub summary_json: Option<PathBuf>,
-    /// Fly N acceleration-phase trajectories of the standard problem from the benchmark vector
-    /// and print the evaluation rate.
-    #[arg(long, value_name = "N", conflicts_with_all = ["x", "reference", "csv", "summary_json", "config", "plots"])]
+    /// Fly N trajectories and print the evaluation rate: of the standard acceleration problem
+    /// from the benchmark vector, or with --phase P --reference, of that phase's reference
+    /// guidance (--guidance-mode and --integrator apply to both).
+    #[arg(long, value_name = "N", conflicts_with_all = ["x", "csv", "summary_json", "config", "plots"])]
     pub bench: Option<usize>,
     /// Write the trajectory figures into DIR: altitude-velocity (with the q and Qdot limits),
     /// time-histories and controls-energy (controls against E_hat, nodes marked with --x).
@@ -57,6 +58,20 @@ pub struct SimulateArgs {
     /// method) or `continuous` (at every integrator stage; the guidance step is not used).
     #[arg(long = "guidance-mode", value_name = "hold|continuous")]
     pub guidance_mode: Option<String>,
+    /// How a continuous-mode flight is integrated: `rk4` (fixed steps of --dt) or `adaptive`
+    /// (Dormand-Prince 5(4) with error control and dense output; needs --guidance-mode
+    /// continuous).
+    #[arg(long, value_name = "rk4|adaptive")]
+    pub integrator: Option<String>,
+    /// Relative tolerance of the adaptive integrator (default 1e-7).
+    #[arg(long, value_name = "TOL", requires = "integrator")]
+    pub tolerance: Option<f64>,
+    /// Largest step of the adaptive integrator, s (default 10).
+    #[arg(long = "max-step", value_name = "S", requires = "integrator")]
+    pub max_step: Option<f64>,
+    /// Largest interval between samples of the adaptive integrator, s (default 1).
+    #[arg(long = "sample-dt", value_name = "S", requires = "integrator")]
+    pub sample_dt: Option<f64>,
     /// Also re-fly the trajectory at half and a quarter of the steps and under small model
     /// perturbations (density +1 %, thrust point +-1 m, start mass +0.5 %) and print the
     /// changes and the verdict (robust: every change <= 1 % and feasibility unchanged).
@@ -189,6 +204,34 @@ fn apply_steps(cfg: &mut AscentConfig, a: &SimulateArgs) -> Result<()> {
     if let Some(m) = &a.guidance_mode {
         cfg.propagation.guidance_mode = ascent_shared::guidance::GuidanceMode::parse(m)
             .map_err(|e| anyhow!("--guidance-mode: {e}"))?;
+    }
+    if let Some(i) = &a.integrator {
+        cfg.propagation.integrator = ascent_shared::propagation::Integrator::parse(i)
+            .map_err(|e| anyhow!("--integrator: {e}"))?;
+    }
+    for (flag, v, field) in [
+        (
+            "--tolerance",
+            a.tolerance,
+            &mut cfg.propagation.adaptive.tolerance,
+        ),
+        (
+            "--max-step",
+            a.max_step,
+            &mut cfg.propagation.adaptive.max_step_s,
+        ),
+        (
+            "--sample-dt",
+            a.sample_dt,
+            &mut cfg.propagation.adaptive.sample_dt_s,
+        ),
+    ] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("{flag} must be a positive number, got {v}");
+            }
+            *field = v;
+        }
     }
     Ok(())
 }
@@ -525,19 +568,41 @@ fn run_bench(n: usize, a: &SimulateArgs) -> Result<()> {
     if n == 0 {
         bail!("--bench needs at least 1 trajectory");
     }
-    if a.phase.as_deref().is_some_and(|p| p != "acceleration") {
-        bail!("--bench flies the standard acceleration-phase problem; drop --phase or use --phase acceleration");
-    }
-    let mut cfg = AscentConfig::default();
+    let mut cfg = if a.reference {
+        let phase = a
+            .phase
+            .as_deref()
+            .ok_or_else(|| anyhow!("--bench N --reference needs --phase P"))?;
+        AscentConfig::for_phase(ascent_shared::ascent::parse_phase(phase)?)
+    } else {
+        if a.phase.as_deref().is_some_and(|p| p != "acceleration") {
+            bail!("--bench without --reference flies the standard acceleration-phase problem from the benchmark vector; drop --phase, use --phase acceleration, or add --reference");
+        }
+        AscentConfig::default()
+    };
     apply_steps(&mut cfg, a)?;
     let problem = AscentProblem::new(cfg)?;
-    let x = bench_x()?;
+    let x = if a.reference { None } else { Some(bench_x()?) };
     let mut times_ms = Vec::with_capacity(n);
     let mut last = None;
+    let mut steps = (0usize, 0usize, 0usize);
     let total = Instant::now();
     for _ in 0..n {
         let t = Instant::now();
-        let ev = problem.evaluate(&x)?;
+        let ev = match &x {
+            Some(x) => problem.evaluate(x)?,
+            None => {
+                let f = problem.fly_reference();
+                steps = f.legs.iter().fold((0, 0, 0), |s, l| {
+                    (
+                        s.0 + l.trajectory.n_rk4_steps,
+                        s.1 + l.trajectory.n_rejected_steps,
+                        s.2 + l.trajectory.n_guidance_steps,
+                    )
+                });
+                f.evaluation
+            }
+        };
         times_ms.push(t.elapsed().as_secs_f64() * 1e3);
         last = Some(ev);
     }
@@ -550,10 +615,21 @@ fn run_bench(n: usize, a: &SimulateArgs) -> Result<()> {
     };
     if let Some(ev) = last {
         let r = ev.raw_objectives();
+        let what = if a.reference {
+            "reference guidance"
+        } else {
+            "bench vector"
+        };
         println!(
-            "bench vector: stop {:?}, final V {:.1} m/s, h {:.0} m, t {:.1} s, fuel {:.0} kg, f1 {:.5} f2 {:.5} f4 {:.5}",
-            ev.stop_reason, r.v_f_m_s, r.h_f_m, r.t_f_s, r.fuel_kg, r.f1, r.f2, r.f4
+            "{what}: stop {:?}, final V {:.1} m/s, h {:.0} m, t {:.1} s, fuel {:.1} kg, q_max {:.0} Pa, Qdot_max {:.0} W/m2, f1 {:.5} f2 {:.5} f4 {:.5}",
+            ev.stop_reason, r.v_f_m_s, r.h_f_m, r.t_f_s, r.fuel_kg, r.max_q_pa, r.max_qdot_w_m2, r.f1, r.f2, r.f4
         );
+        if a.reference {
+            println!(
+                "steps: {} accepted, {} rejected, {} samples",
+                steps.0, steps.1, steps.2
+            );
+        }
     }
     println!("trajectories: {n}, total {total_s:.3} s");
     println!("median ms per trajectory: {median:.2}");

@@ -25,7 +25,8 @@ use crate::objectives::{
 use crate::phase::Phase;
 use crate::problem::{Bounds, EvalError, Problem};
 use crate::propagation::{
-    PropagationConfig, RecordMode, Sample, Simulator, StopConditions, StopReason, Trajectory,
+    AdaptiveConfig, Integrator, PropagationConfig, RecordMode, Sample, Simulator, StopConditions,
+    StopReason, Trajectory,
 };
 use crate::vehicle::ALPHA_MAX_DEG;
 use crate::vehicle::{AeroOptions, TvcMode};
@@ -185,10 +186,25 @@ pub struct PropagationSettings {
     /// guidance and the trim at every integrator stage; `guidance_dt_s` is not used).
     #[serde(skip_serializing_if = "is_hold")]
     pub guidance_mode: GuidanceMode,
+    /// `rk4` (default; fixed steps of `integration_dt_s`) or `adaptive` (Dormand-Prince 5(4)
+    /// with error control; continuous mode only).
+    #[serde(skip_serializing_if = "is_rk4")]
+    pub integrator: Integrator,
+    /// Settings of the adaptive integrator (tolerance, max_step_s, sample_dt_s).
+    #[serde(skip_serializing_if = "is_default_adaptive")]
+    pub adaptive: AdaptiveConfig,
 }
 
 fn is_hold(m: &GuidanceMode) -> bool {
     *m == GuidanceMode::Hold
+}
+
+fn is_rk4(i: &Integrator) -> bool {
+    *i == Integrator::Rk4
+}
+
+fn is_default_adaptive(a: &AdaptiveConfig) -> bool {
+    *a == AdaptiveConfig::default()
 }
 
 impl Default for PropagationSettings {
@@ -199,6 +215,8 @@ impl Default for PropagationSettings {
             max_time_s: 4_000.0,
             j2: true,
             guidance_mode: GuidanceMode::Hold,
+            integrator: Integrator::Rk4,
+            adaptive: AdaptiveConfig::default(),
         }
     }
 }
@@ -656,6 +674,9 @@ impl<G: Guidance> Guidance for FixedFtvc<G> {
     fn continuous_algebraic(&self) -> bool {
         self.inner.continuous_algebraic()
     }
+    fn continuous_state_floors(&self, floors: &mut [f64]) {
+        self.inner.continuous_state_floors(floors)
+    }
     fn continuous_init(&mut self, input: &GuidanceInput<'_>, z: &mut [f64]) {
         self.inner.continuous_init(input, z)
     }
@@ -1052,6 +1073,20 @@ impl AscentProblem {
                 return Err(AscentError::Invalid(format!("{k} = {v} must be positive")));
             }
         }
+        if p.integrator == Integrator::Adaptive {
+            if p.guidance_mode != GuidanceMode::Continuous {
+                return Err(AscentError::Invalid(
+                    "propagation.integrator = adaptive needs propagation.guidance_mode = continuous \
+                     (hold mode holds the guidance per step and always uses RK4)"
+                        .into(),
+                ));
+            }
+            if let Some((k, v)) = p.adaptive.issue() {
+                return Err(AscentError::Invalid(format!(
+                    "propagation.adaptive.{k} = {v} must be positive"
+                )));
+            }
+        }
         for (k, v) in [
             ("constraints.q_max_pa", c.constraints.q_max_pa),
             ("constraints.qdot_max_w_m2", c.constraints.qdot_max_w_m2),
@@ -1098,6 +1133,8 @@ impl AscentProblem {
             aero: c.aero,
             j2: p.j2,
             guidance_mode: p.guidance_mode,
+            integrator: p.integrator,
+            adaptive: p.adaptive,
             ..PropagationConfig::default()
         });
         sim.atmosphere.density_factor = pert.density_factor;

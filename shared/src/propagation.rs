@@ -26,10 +26,12 @@ use crate::env::constants::{G0_M_S2, M_DRY_KG, OMEGA_E_RAD_S, R_E_M};
 use crate::env::{gravity_accel_m_s2, Us76};
 use crate::guidance::{Guidance, GuidanceCommand, GuidanceInput, GuidanceMode, ThrottleCommand};
 
+mod adaptive;
 mod continuous;
 use crate::vehicle::aero::{clamp_elevon_deg, HeldLiftDrag};
 use crate::vehicle::engine::PhiSegment;
 use crate::vehicle::{heat_rate_w_m2, AeroOptions, TrimInput, TvcMode, Vehicle, S_REF_M2};
+pub use adaptive::{AdaptiveConfig, Integrator};
 use serde::{Deserialize, Serialize};
 
 /// Target altitude of the pull-up and the mission (ISS altitude, thesis Table 7.16), m.
@@ -49,7 +51,15 @@ pub const ORBIT_ALT_M: f64 = 408_000.0;
 ///   slews to the next one, untrimmed (its residual moment counts in `p_trim`), instead of
 ///   jumping between branches from one stage to the next (issue #23: a gammadot-law best
 ///   individual near Mach 3.3 changed q_max by 233 % at a quarter step).
-pub const CONTINUOUS_REVISION: u32 = 4;
+/// - 5: the closed-loop gamma-law's integral stops while the alpha its rate asks for is
+///   beyond the steering range (the inversion before its clamp); until 4 the test read the
+///   lagged alpha state within 1e-12 rad of the limit, which a state approaching the limit
+///   exponentially crosses at a time that rounding moves by seconds (issue #25: a gamma-law
+///   best individual's flight time converged from 1,344.7 to 1,343.6 s between steps of
+///   0.0125 and 0.00078 s under RK4, and to 1,314 s under the adaptive integrator). The
+///   controller states get error floors for the adaptive integrator
+///   (`Guidance::continuous_state_floors`); RK4 flights are otherwise unchanged.
+pub const CONTINUOUS_REVISION: u32 = 5;
 
 /// Rate limit of the elevon in continuous guidance mode, deg/s: an assumption (neither the
 /// thesis nor MODEL.md models the actuator), of the order of the elevon rates of winged
@@ -98,6 +108,13 @@ pub struct PropagationConfig {
     /// step is not used and a sample is recorded per integration step).
     #[serde(default)]
     pub guidance_mode: GuidanceMode,
+    /// How a continuous-mode flight is integrated: `rk4` (fixed steps of `integration_dt_s`;
+    /// default) or `adaptive` (Dormand-Prince 5(4) with error control and dense output,
+    /// [`AdaptiveConfig`]). Hold mode always uses RK4.
+    #[serde(default)]
+    pub integrator: Integrator,
+    #[serde(default)]
+    pub adaptive: AdaptiveConfig,
 }
 
 impl Default for PropagationConfig {
@@ -112,6 +129,8 @@ impl Default for PropagationConfig {
             aerodynamics: true,
             propulsion: true,
             guidance_mode: GuidanceMode::Hold,
+            integrator: Integrator::Rk4,
+            adaptive: AdaptiveConfig::default(),
         }
     }
 }
@@ -285,8 +304,21 @@ pub struct Trajectory {
     pub liftoff_t_s: Option<f64>,
     /// Guidance steps taken.
     pub n_guidance_steps: usize,
-    /// RK4 steps taken (including the refined last step, excluding refinement iterations).
+    /// RK4 steps taken (including the refined last step, excluding refinement iterations);
+    /// with the adaptive integrator, its accepted steps.
     pub n_rk4_steps: usize,
+    /// Steps the adaptive integrator rejected (error above the tolerance); 0 with RK4 (and
+    /// then not serialised: RK4 trajectories serialise as before the adaptive integrator).
+    #[serde(skip_serializing_if = "is_zero_count")]
+    pub n_rejected_steps: usize,
+    /// Steps of the smallest length the adaptive integrator accepted above the tolerance
+    /// (across jumps of the right-hand side); 0 with RK4.
+    #[serde(skip_serializing_if = "is_zero_count")]
+    pub n_forced_steps: usize,
+}
+
+fn is_zero_count(n: &usize) -> bool {
+    *n == 0
 }
 
 /// A residual pitching moment above this counts as untrimmed (the trim solver leaves
@@ -473,6 +505,8 @@ impl Simulator {
             liftoff_t_s: None,
             n_guidance_steps: 0,
             n_rk4_steps: 0,
+            n_rejected_steps: 0,
+            n_forced_steps: 0,
         };
         let bad_cfg = !(cfg.guidance_dt_s > 0.0
             && cfg.guidance_dt_s.is_finite()
@@ -501,6 +535,9 @@ impl Simulator {
         }
         let angles = angles || guidance.needs_angles();
         if cfg.guidance_mode == GuidanceMode::Continuous {
+            if cfg.integrator == Integrator::Adaptive {
+                return self.run_adaptive(initial, guidance, stop, observer, angles, traj);
+            }
             return self.run_continuous(initial, guidance, stop, observer, angles, traj);
         }
         let n_sub = ((cfg.guidance_dt_s / cfg.integration_dt_s) - 1e-9)

@@ -64,5 +64,7 @@ fn merge(mut a: Trajectory, b: Trajectory) -> Trajectory {
     a.liftoff_t_s = a.liftoff_t_s.or(b.liftoff_t_s);
     a.n_guidance_steps += b.n_guidance_steps;
     a.n_rk4_steps += b.n_rk4_steps;
+    a.n_rejected_steps += b.n_rejected_steps;
+    a.n_forced_steps += b.n_forced_steps;
     a
 }

@@ -3,7 +3,10 @@
 //! perturbations.
 //!
 //! The re-flights ([`variants`]) of a problem configuration:
-//! - `half-step`, `quarter-step`: the guidance and integration steps divided by 2 and 4;
+//! - `half-step`, `quarter-step`: the guidance and integration steps divided by 2 and 4; under
+//!   the adaptive integrator (fifth order: a step k times smaller has a local error k^5 times
+//!   smaller), its tolerance divided by 2^5 and 4^5 and its largest step and sample interval
+//!   by 2 and 4;
 //! - `density+1%`: the atmospheric density times 1.01;
 //! - `thrust-point+1m`, `thrust-point-1m`: the thrust point moved 1 m aft / forward;
 //! - `mass+0.5%`: the start mass times 1.005.
@@ -48,6 +51,12 @@ pub fn variants(base: &AscentConfig) -> Vec<(String, AscentConfig)> {
         let mut c = base.clone();
         c.propagation.guidance_dt_s /= k;
         c.propagation.integration_dt_s /= k;
+        if c.propagation.integrator == crate::propagation::Integrator::Adaptive {
+            let a = &mut c.propagation.adaptive;
+            a.tolerance /= k.powi(5);
+            a.max_step_s /= k;
+            a.sample_dt_s /= k;
+        }
         out.push((name.to_string(), c));
     }
     let mut c = base.clone();

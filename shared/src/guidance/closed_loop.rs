@@ -105,9 +105,13 @@ impl NodeSteering {
             || (alpha_rad <= self.alpha_min_rad + 1e-12 && e < 0.0)
     }
 
-    /// Commanded rate of a `gamma` node value with integral state `integral` (the caller
-    /// integrates): gamma_dot_c = K_p e + K_i integral, and de/dt for the integral (0 while
-    /// alpha is saturated in the direction of e).
+    /// Commanded rate of a `gamma` node value with integral state `integral` (continuous mode;
+    /// the caller integrates): gamma_dot_c = K_p e + K_i integral, and de/dt for the integral:
+    /// 0 while the alpha that this rate asks for (the inversion before its clamp) is beyond the
+    /// steering range in the direction of e. (Until continuous revision 4 the test read the
+    /// input's alpha, the lagged state, within 1e-12 rad of the limit: a state that approaches
+    /// the limit exponentially crosses such a band at a time that a perturbation of 1e-12 rad
+    /// moves by seconds, so the flight depended on the integrator's rounding.)
     pub fn gamma_rate_command(
         &self,
         u: &GuidanceInput<'_>,
@@ -115,12 +119,11 @@ impl NodeSteering {
         integral: f64,
     ) -> (f64, f64) {
         let e = gamma_c - u.sph.gamma_rad;
-        let de = if self.saturated(u.alpha_rad, e) {
-            0.0
-        } else {
-            e
-        };
-        (K_GAMMA_P * e + K_GAMMA_I * integral, de)
+        let rate = K_GAMMA_P * e + K_GAMMA_I * integral;
+        let asked = self.alpha_for_rate_unclamped(u, rate);
+        let held_back =
+            (asked >= self.alpha_max_rad && e > 0.0) || (asked <= self.alpha_min_rad && e < 0.0);
+        (rate, if held_back { 0.0 } else { e })
     }
 
     /// Hold mode: gamma_dot_c of a gamma node value, updating the integral over the guidance
@@ -143,6 +146,12 @@ impl NodeSteering {
     /// Angle of attack for the commanded flight-path angle rate (one Newton step from the
     /// held alpha, see the module docs), clamped to the steering range.
     pub fn alpha_for_rate(&self, u: &GuidanceInput<'_>, gamma_dot_c: f64) -> f64 {
+        self.alpha_for_rate_unclamped(u, gamma_dot_c)
+            .clamp(self.alpha_min_rad, self.alpha_max_rad)
+    }
+
+    /// [`Self::alpha_for_rate`] before the clamp to the steering range.
+    fn alpha_for_rate_unclamped(&self, u: &GuidanceInput<'_>, gamma_dot_c: f64) -> f64 {
         let s = &u.sph;
         let m = u.mass_kg;
         let v = s.vel_m_s;
@@ -169,10 +178,11 @@ impl NodeSteering {
         let slope = (cl1 - cl0) / CL_SLOPE_STEP_DEG.to_radians();
         let floor = F_ALPHA_FLOOR * (qs + t);
         let f_a = (qs * slope + t * cae).max(floor);
-        let mut alpha = a0 + (m * v * gamma_dot_c - g_term - f0) / f_a;
-        if !alpha.is_finite() {
-            alpha = a0;
+        let alpha = a0 + (m * v * gamma_dot_c - g_term - f0) / f_a;
+        if alpha.is_finite() {
+            alpha
+        } else {
+            a0
         }
-        alpha.clamp(self.alpha_min_rad, self.alpha_max_rad)
     }
 }

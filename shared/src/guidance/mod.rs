@@ -547,6 +547,14 @@ pub trait Guidance {
         0
     }
 
+    /// Error floors of the controller states for the adaptive integrator: a state's local
+    /// error is measured against `tolerance * (|z| + floor)`, so the floor is the size of a
+    /// change that matters (of the order of what moves the command by its own size).
+    /// Default: 1 for every state.
+    fn continuous_state_floors(&self, floors: &mut [f64]) {
+        floors.fill(1.0);
+    }
+
     /// Initial controller states, from the input at the initial state.
     fn continuous_init(&mut self, _input: &GuidanceInput<'_>, _z: &mut [f64]) {}
 
@@ -728,6 +736,12 @@ impl Guidance for NodeGuidance {
 
     fn continuous_init(&mut self, _input: &GuidanceInput<'_>, z: &mut [f64]) {
         z[4] = self.steer.alpha0_rad;
+    }
+
+    /// The throttle law's ([`throttle::INTEGRAL_FLOORS`]), then 1 rad s and 1 rad.
+    fn continuous_state_floors(&self, floors: &mut [f64]) {
+        floors[..3].copy_from_slice(&throttle::INTEGRAL_FLOORS);
+        floors[3..5].fill(1.0);
     }
 
     fn command_continuous(

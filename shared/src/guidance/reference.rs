@@ -9,6 +9,7 @@ use super::{
     Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand, ThrottleLaw, ThrottleLimits,
 };
 use crate::env::constants::{G0_M_S2, OMEGA_E_RAD_S};
+use crate::guidance::throttle::INTEGRAL_FLOORS;
 use crate::phase::Phase;
 use crate::vehicle::{TrimInput, TvcMode, S_REF_M2};
 
@@ -257,6 +258,12 @@ impl Guidance for AccelerationReference {
         5
     }
 
+    /// The throttle law's ([`INTEGRAL_FLOORS`]), then 1 rad s and 1 rad.
+    fn continuous_state_floors(&self, floors: &mut [f64]) {
+        floors[..3].copy_from_slice(&INTEGRAL_FLOORS);
+        floors[3..5].fill(1.0);
+    }
+
     fn continuous_init(&mut self, u: &GuidanceInput<'_>, z: &mut [f64]) {
         self.t0_s = Some(u.t_s);
         z[4] = self.gamma_target(u, 0.0);
@@ -338,6 +345,12 @@ impl Guidance for TakeOffReference {
     /// `[int_q, int_qdot, int_na, int_gamma]`.
     fn continuous_states(&self) -> usize {
         4
+    }
+
+    /// The throttle law's ([`INTEGRAL_FLOORS`]), then 1 rad s.
+    fn continuous_state_floors(&self, floors: &mut [f64]) {
+        floors[..3].copy_from_slice(&INTEGRAL_FLOORS);
+        floors[3] = 1.0;
     }
 
     fn command_continuous(

@@ -32,11 +32,11 @@ use super::*;
 use crate::env::AtmosphereSample;
 use crate::guidance::MAX_CONTROLLER_STATES;
 
-type Z = [f64; MAX_CONTROLLER_STATES];
+pub(super) type Z = [f64; MAX_CONTROLLER_STATES];
 
 /// What to call on the guidance before the stage's command.
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Hook {
+pub(super) enum Hook {
     /// Inner stage: nothing.
     None,
     /// Start of an integration step: the latches (and lift-off from the runway).
@@ -59,11 +59,11 @@ fn loop_converged(input: &GuidanceInput<'_>, held: &Held) -> bool {
 }
 
 /// One stage's result.
-struct Stage {
-    eval: Eval,
-    sph: SphericalState,
-    e_hat: f64,
-    dz: Z,
+pub(super) struct Stage {
+    pub(super) eval: Eval,
+    pub(super) sph: SphericalState,
+    pub(super) e_hat: f64,
+    pub(super) dz: Z,
 }
 
 impl Simulator {
@@ -284,7 +284,7 @@ impl Simulator {
 
     /// The guidance input at `y` from the provisional forces `pre`.
     #[allow(clippy::too_many_arguments)]
-    fn stage_input<'a>(
+    pub(super) fn stage_input<'a>(
         &'a self,
         y: &State,
         kin: Kinematics,
@@ -350,7 +350,7 @@ impl Simulator {
     /// One stage at (y, z): the input from the provisional controls `held`, the command, its
     /// trim (written into `held`) and the derivative.
     #[allow(clippy::too_many_arguments)]
-    fn stage(
+    pub(super) fn stage(
         &self,
         y: &State,
         z: &Z,
@@ -580,7 +580,7 @@ impl Simulator {
 
 impl Trajectory {
     /// An empty trajectory (scratch for inner stages, whose lift-off bookkeeping is unused).
-    fn empty() -> Trajectory {
+    pub(super) fn empty() -> Trajectory {
         Trajectory {
             samples: Vec::new(),
             stop_reason: StopReason::TimeLimit,
@@ -603,6 +603,8 @@ impl Trajectory {
             liftoff_t_s: None,
             n_guidance_steps: 0,
             n_rk4_steps: 0,
+            n_rejected_steps: 0,
+            n_forced_steps: 0,
         }
     }
 }
