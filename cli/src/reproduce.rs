@@ -466,6 +466,27 @@ pub fn guidance_mode(spec: &JobSpec) -> &str {
         .unwrap_or("hold")
 }
 
+/// The job's `problem.ascent.parameter_set` (default `alpha-phi`).
+pub fn parameter_set(spec: &JobSpec) -> &str {
+    spec.problem
+        .ascent
+        .as_ref()
+        .and_then(|a| a.get("parameter_set"))
+        .and_then(|v| v.as_str())
+        .unwrap_or("alpha-phi")
+}
+
+/// The job's `problem.ascent.propagation.integrator` (default `rk4`).
+pub fn integrator(spec: &JobSpec) -> &str {
+    spec.problem
+        .ascent
+        .as_ref()
+        .and_then(|a| a.get("propagation"))
+        .and_then(|p| p.get("integrator"))
+        .and_then(|v| v.as_str())
+        .unwrap_or("rk4")
+}
+
 /// Whether a job flies its trajectories in continuous guidance mode.
 pub fn flies_continuous(spec: &JobSpec) -> bool {
     guidance_mode(spec).eq_ignore_ascii_case("continuous")
@@ -582,13 +603,20 @@ impl StoredRun {
     }
 
     /// The older continuous revision of a continuous-mode run (1 when unrecorded), or None.
+    /// A run of an older revision that no later revision affects (for its parameter set and
+    /// integrator: [`ascent_shared::propagation::continuous_revision_affects`]) is current.
     pub fn stale_continuous_revision(&self) -> Option<u32> {
         let current = ascent_shared::propagation::CONTINUOUS_REVISION;
-        match (flies_continuous(&self.spec), self.continuous_revision) {
-            (false, _) => None,
-            (true, Some(r)) if r == current => None,
-            (true, r) => Some(r.unwrap_or(1)),
+        if !flies_continuous(&self.spec) {
+            return None;
         }
+        let r = self.continuous_revision.unwrap_or(1);
+        let set = parameter_set(&self.spec);
+        let adaptive = integrator(&self.spec).eq_ignore_ascii_case("adaptive");
+        let affected = (r + 1..=current).any(|later| {
+            adaptive || ascent_shared::propagation::continuous_revision_affects(later, set)
+        });
+        affected.then_some(r)
     }
 
     /// True when the run's local machine was busy with other work: a run on the local
@@ -1444,6 +1472,32 @@ generations = 500
         );
         c.continuous_revision = Some(ascent_shared::propagation::CONTINUOUS_REVISION);
         assert!(c.is_current());
+        // Revision 5 changed only the gamma-* steering: a revision-4 run of another set is
+        // current, one of a gamma-* set (or under the adaptive integrator) is stale.
+        c.continuous_revision = Some(4);
+        assert!(c.is_current(), "alpha-phi, revision 4");
+        for (ascent, stale) in [
+            (
+                r#"{"phase": "acceleration", "parameter_set": "gammadot-law", "propagation": {"guidance_mode": "continuous"}}"#,
+                false,
+            ),
+            (
+                r#"{"phase": "acceleration", "parameter_set": "gamma-law", "propagation": {"guidance_mode": "continuous"}}"#,
+                true,
+            ),
+            (
+                r#"{"phase": "acceleration", "propagation": {"guidance_mode": "continuous", "integrator": "adaptive"}}"#,
+                true,
+            ),
+        ] {
+            c.spec.problem.ascent = Some(serde_json::from_str(ascent).unwrap());
+            assert_eq!(
+                c.stale_continuous_revision(),
+                stale.then_some(4),
+                "{ascent}"
+            );
+        }
+        c.spec = cont.spec.clone();
         let mut h = stored_for(&job, pb::JobState::Succeeded);
         h.continuous_revision = None;
         assert!(h.is_current());

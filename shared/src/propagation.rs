@@ -61,6 +61,17 @@ pub const ORBIT_ALT_M: f64 = 408_000.0;
 ///   (`Guidance::continuous_state_floors`); RK4 flights are otherwise unchanged.
 pub const CONTINUOUS_REVISION: u32 = 5;
 
+/// Whether continuous revision `revision`'s change affects an RK4 flight of `parameter_set`
+/// (a stored run of an older revision is stale only if some later revision affects it).
+/// Revision 5 changed only the steering of the `gamma-*` sets (their integral's anti-windup);
+/// the other sets' RK4 flights are bit-identical to revision 4's.
+pub fn continuous_revision_affects(revision: u32, parameter_set: &str) -> bool {
+    match revision {
+        5 => parameter_set.starts_with("gamma-"),
+        _ => true,
+    }
+}
+
 /// Rate limit of the elevon in continuous guidance mode, deg/s: an assumption (neither the
 /// thesis nor MODEL.md models the actuator), of the order of the elevon rates of winged
 /// re-entry vehicles. Within a step the elevon may move `ELEVON_RATE_DEG_S` times the time
