@@ -37,9 +37,10 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub summary_json: Option<PathBuf>,
     /// Fly N trajectories and print the evaluation rate: of the standard acceleration problem
-    /// from the benchmark vector, or with --phase P --reference, of that phase's reference
-    /// guidance (--guidance-mode and --integrator apply to both).
-    #[arg(long, value_name = "N", conflicts_with_all = ["x", "csv", "summary_json", "config", "plots"])]
+    /// from the benchmark vector; with --phase P --reference, of that phase's reference
+    /// guidance; with --x FILE (and --config JOB), of that vector (--guidance-mode and
+    /// --integrator apply to all).
+    #[arg(long, value_name = "N", conflicts_with_all = ["csv", "summary_json", "plots"])]
     pub bench: Option<usize>,
     /// Write the trajectory figures into DIR: altitude-velocity (with the q and Qdot limits),
     /// time-histories and controls-energy (controls against E_hat, nodes marked with --x).
@@ -568,21 +569,39 @@ fn run_bench(n: usize, a: &SimulateArgs) -> Result<()> {
     if n == 0 {
         bail!("--bench needs at least 1 trajectory");
     }
-    let mut cfg = if a.reference {
-        let phase = a
-            .phase
-            .as_deref()
-            .ok_or_else(|| anyhow!("--bench N --reference needs --phase P"))?;
-        AscentConfig::for_phase(ascent_shared::ascent::parse_phase(phase)?)
-    } else {
-        if a.phase.as_deref().is_some_and(|p| p != "acceleration") {
-            bail!("--bench without --reference flies the standard acceleration-phase problem from the benchmark vector; drop --phase, use --phase acceleration, or add --reference");
+    let (mut cfg, bounds) = match &a.config {
+        Some(p) => load_config(p)?,
+        None if a.reference => {
+            let phase = a
+                .phase
+                .as_deref()
+                .ok_or_else(|| anyhow!("--bench N --reference needs --phase P"))?;
+            (
+                AscentConfig::for_phase(ascent_shared::ascent::parse_phase(phase)?),
+                None,
+            )
         }
-        AscentConfig::default()
+        None => {
+            if a.x.is_none() && a.phase.as_deref().is_some_and(|p| p != "acceleration") {
+                bail!("--bench without --reference or --x flies the standard acceleration-phase problem from the benchmark vector; drop --phase, use --phase acceleration, or add --reference");
+            }
+            (AscentConfig::default(), None)
+        }
     };
     apply_steps(&mut cfg, a)?;
-    let problem = AscentProblem::new(cfg)?;
-    let x = if a.reference { None } else { Some(bench_x()?) };
+    let mut problem = AscentProblem::new(cfg)?;
+    if let Some(b) = bounds {
+        problem = problem.with_bounds(b)?;
+    }
+    let x = match (&a.x, a.reference) {
+        (_, true) => None,
+        (Some(path), false) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading decision vector {}", path.display()))?;
+            Some(parse_vector(&text).with_context(|| path.display().to_string())?)
+        }
+        (None, false) => Some(bench_x()?),
+    };
     let mut times_ms = Vec::with_capacity(n);
     let mut last = None;
     let mut steps = (0usize, 0usize, 0usize);
@@ -617,6 +636,8 @@ fn run_bench(n: usize, a: &SimulateArgs) -> Result<()> {
         let r = ev.raw_objectives();
         let what = if a.reference {
             "reference guidance"
+        } else if a.x.is_some() {
+            "decision vector"
         } else {
             "bench vector"
         };

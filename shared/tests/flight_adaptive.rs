@@ -212,6 +212,26 @@ const GAMMA_LAW_SEED2_BEST: [f64; 14] = [
     0.005037182405702962,
 ];
 
+/// The best individual of CL-gamma seed 3176319168 (docs/results/v2/runs/
+/// CL-gamma-3176319168, continuous revision 4): it crosses the trim fold near Mach 3.2,
+/// untrimmed for 3-5 s, the most step-sensitive stretch of these flights.
+const GAMMA_LAW_SEED1_BEST: [f64; 14] = [
+    0.0021015324326517223,
+    0.9999999766771639,
+    0.711903902264633,
+    0.9253315899984673,
+    0.19900147074866908,
+    0.9999988767442876,
+    0.9998679134543806,
+    0.19747521447610744,
+    0.4897560910346346,
+    0.0034873811190217364,
+    0.0016883587897192557,
+    1.5791936682732484e-08,
+    0.26584384292699526,
+    0.004231271412834962,
+];
+
 #[test]
 fn adaptive_gamma_law_optimum_agrees_with_fine_rk4() {
     let x = GAMMA_LAW_SEED2_BEST;
@@ -224,7 +244,8 @@ fn adaptive_gamma_law_optimum_agrees_with_fine_rk4() {
     let fine = summary(&fly(Integrator::Rk4, 0.0125, 1e-7));
     let finer = summary(&fly(Integrator::Rk4, 0.003125, 1e-7));
     assert_within("gamma-law seed 2, RK4 0.003125 s", &finer, &fine, 1e-3);
-    for tol in [1e-8, 1e-9] {
+    let default = AdaptiveConfig::default().tolerance;
+    for tol in [default, 1e-9] {
         let a = summary(&fly(Integrator::Adaptive, 0.2, tol));
         assert_within(
             &format!("gamma-law seed 2, adaptive {tol:e}"),
@@ -233,6 +254,21 @@ fn adaptive_gamma_law_optimum_agrees_with_fine_rk4() {
             1e-3,
         );
     }
+    let x = GAMMA_LAW_SEED1_BEST;
+    let fly = |integrator, dt, tol| {
+        AscentProblem::new(config(Some("gamma-law"), integrator, dt, tol))
+            .unwrap()
+            .fly(&x)
+            .unwrap()
+    };
+    let fine = summary(&fly(Integrator::Rk4, 0.0125, 1e-7));
+    let a = summary(&fly(Integrator::Adaptive, 0.2, default));
+    assert_within(
+        "gamma-law seed 1, adaptive (default tolerance)",
+        &a,
+        &fine,
+        1e-3,
+    );
 }
 
 #[test]

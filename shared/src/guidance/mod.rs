@@ -738,7 +738,8 @@ impl Guidance for NodeGuidance {
         z[4] = self.steer.alpha0_rad;
     }
 
-    /// The throttle law's ([`throttle::INTEGRAL_FLOORS`]), then 1 rad s and 1 rad.
+    /// The throttle law's ([`throttle::INTEGRAL_FLOORS`]: not error-controlled), then 1 rad s and
+    /// 1 rad.
     fn continuous_state_floors(&self, floors: &mut [f64]) {
         floors[..3].copy_from_slice(&throttle::INTEGRAL_FLOORS);
         floors[3..5].fill(1.0);

@@ -258,7 +258,7 @@ impl Guidance for AccelerationReference {
         5
     }
 
-    /// The throttle law's ([`INTEGRAL_FLOORS`]), then 1 rad s and 1 rad.
+    /// The throttle law's ([`INTEGRAL_FLOORS`]: not error-controlled), then 1 rad s and 1 rad.
     fn continuous_state_floors(&self, floors: &mut [f64]) {
         floors[..3].copy_from_slice(&INTEGRAL_FLOORS);
         floors[3..5].fill(1.0);
@@ -347,7 +347,7 @@ impl Guidance for TakeOffReference {
         4
     }
 
-    /// The throttle law's ([`INTEGRAL_FLOORS`]), then 1 rad s.
+    /// The throttle law's ([`INTEGRAL_FLOORS`]: not error-controlled), then 1 rad s.
     fn continuous_state_floors(&self, floors: &mut [f64]) {
         floors[..3].copy_from_slice(&INTEGRAL_FLOORS);
         floors[3] = 1.0;

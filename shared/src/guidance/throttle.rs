@@ -57,11 +57,13 @@ pub const OMEGA_QDOT_RAD_S: f64 = 0.075;
 /// Chapman velocity exponent C_Q,2 (thesis L1375).
 pub const C_QDOT_2: f64 = 3.0;
 /// Error floors of the continuous integrals `[int_q (Pa s), int_qdot (J/m^2), int_na (g s)]`
-/// for the adaptive integrator: roughly the integral that moves the commanded thrust by its
-/// own size (the q gain -m omega^2 / (rho V) is ~400 N per Pa s at Mach 1.5 and 92 kPa, so
-/// 1,000 Pa s is ~0.4 MN; the Qdot law's gain is ~100 times smaller; 1 g s moves the n_a
-/// target by K_ni / K_np = 0.54 g).
-pub const INTEGRAL_FLOORS: [f64; 3] = [1e3, 1e5, 1.0];
+/// for the adaptive integrator: infinite, i.e. they are not error-controlled. Their conditional
+/// integration switches the integrand between 0 and the constraint error (hundreds of Pa)
+/// where phi saturates, a jump whose local error shrinks only like the step; measured with
+/// finite floors (1,000 Pa s, 1e5 J/m^2, 1 g s), the step collapsed at the tolerance 1e-10 and
+/// a gamma-law flight took 2.7 times the rejections. Their effect on the flight (through the
+/// thrust) is controlled through the velocity and mass.
+pub const INTEGRAL_FLOORS: [f64; 3] = [f64::INFINITY, f64::INFINITY, f64::INFINITY];
 
 /// Axial-load gains (thesis Eq 4.40), N per g and N/s per g.
 pub const K_NP_N_PER_G: f64 = -262_500.0;

@@ -106,6 +106,10 @@ impl AdaptiveConfig {
     }
 }
 
+/// The PI controller's beta (Hairer's DOPRI5 recommends 0.04, and 0.08 where the step is
+/// limited by stability).
+const PI_BETA: f64 = 0.08;
+
 /// Smallest step, s: a step this short is accepted whatever its (finite) error estimate
 /// (counted in `Trajectory::n_forced_steps`); a failed stage or a non-finite state at this
 /// step ends the flight.
@@ -341,6 +345,8 @@ impl Simulator {
         let mut held = self.trim(&y, &cmd0);
         let mut z: Z = [0.0; MAX_CONTROLLER_STATES];
         let mut h = cfg.integration_dt_s.min(ad.max_step_s);
+        // The previous accepted step's error (PI control) and whether this step was rejected.
+        let mut err_prev = 1e-4f64;
         self.init_controller(&y, &mut held, guidance, flags, stop, h, nz, &mut z);
         let mut last: Option<Sample> = None;
         let mut elevon_prev: Option<(f64, f64)> = None;
@@ -381,6 +387,7 @@ impl Simulator {
             let held_k1 = held;
             let y0 = flat(&y, &z);
             // Attempts from y until one meets the tolerance.
+            let mut rejected = false;
             let (att, h_used, h_next) = loop {
                 let h_try = h.min(remaining).min(ad.max_step_s);
                 held = held_k1;
@@ -409,18 +416,28 @@ impl Simulator {
                 }
                 let att = match att {
                     Ok(a) if err <= 1.0 || forced => {
+                        // PI step control (Gustafsson; Hairer's DOPRI5 with beta = PI_BETA):
+                        // damps the accept-reject cycles where the step is limited by
+                        // stability (the closed-loop alpha lag) rather than accuracy.
                         let grow = if forced {
                             1.0
-                        } else if err > 0.0 {
-                            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
                         } else {
-                            5.0
+                            let e = err.max(1e-10);
+                            let g = 0.9 * e.powf(-(0.2 - 0.75 * PI_BETA)) * err_prev.powf(PI_BETA);
+                            let g = g.clamp(0.2, 5.0);
+                            if rejected {
+                                g.min(1.0)
+                            } else {
+                                g
+                            }
                         };
+                        err_prev = err.max(1e-4);
                         break (a, h_try, h_try * grow);
                     }
                     other => other,
                 };
                 traj.n_rejected_steps += 1;
+                rejected = true;
                 let shrink = if err.is_finite() {
                     (0.9 * err.powf(-0.2)).clamp(0.2, 1.0)
                 } else {
