@@ -683,6 +683,9 @@ impl<G: Guidance> Guidance for FixedFtvc<G> {
     fn continuous_step_start(&mut self, input: &GuidanceInput<'_>, z: &[f64]) {
         self.inner.continuous_step_start(input, z)
     }
+    fn continuous_latch_event(&self, input: &GuidanceInput<'_>) -> Option<f64> {
+        self.inner.continuous_latch_event(input)
+    }
     fn command_continuous(
         &mut self,
         input: &GuidanceInput<'_>,

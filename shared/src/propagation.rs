@@ -326,6 +326,10 @@ pub struct Trajectory {
     /// (across jumps of the right-hand side); 0 with RK4.
     #[serde(skip_serializing_if = "is_zero_count")]
     pub n_forced_steps: usize,
+    /// Adaptive steps ended early where a latch of the guidance law switched
+    /// (`Guidance::continuous_latch_event`); 0 with RK4.
+    #[serde(skip_serializing_if = "is_zero_count")]
+    pub n_latch_steps: usize,
 }
 
 fn is_zero_count(n: &usize) -> bool {
@@ -518,6 +522,7 @@ impl Simulator {
             n_rk4_steps: 0,
             n_rejected_steps: 0,
             n_forced_steps: 0,
+            n_latch_steps: 0,
         };
         let bad_cfg = !(cfg.guidance_dt_s > 0.0
             && cfg.guidance_dt_s.is_finite()

@@ -66,5 +66,6 @@ fn merge(mut a: Trajectory, b: Trajectory) -> Trajectory {
     a.n_rk4_steps += b.n_rk4_steps;
     a.n_rejected_steps += b.n_rejected_steps;
     a.n_forced_steps += b.n_forced_steps;
+    a.n_latch_steps += b.n_latch_steps;
     a
 }

@@ -348,3 +348,45 @@ fn verification_of_an_adaptive_result_tightens_the_tolerance() {
         );
     }
 }
+
+/// A latch of the law switches at its time, not at the end of a long step: the pull-up
+/// reference coasts (alpha 0, no thrust) once q falls below 2,500 Pa (MODEL.md), a latch taken
+/// at a step start. Flown adaptively (steps of up to 10 s) the step ends where q crosses
+/// 2,500 Pa, and the flight agrees with RK4 at 0.0125 s within 0.1 % at every tolerance
+/// (before the latch event, the tolerance 1e-9 coasted 4 s late and topped out 1 km higher).
+#[test]
+fn adaptive_latch_switches_at_its_time() {
+    let cfg = |integrator, dt, tol| {
+        let mut c = AscentConfig::for_phase(Phase::PullUp);
+        c.propagation.guidance_mode = GuidanceMode::Continuous;
+        c.propagation.integration_dt_s = dt;
+        c.propagation.guidance_dt_s = dt;
+        c.propagation.integrator = integrator;
+        c.propagation.adaptive = adaptive(tol);
+        c
+    };
+    let fine = AscentProblem::new(cfg(Integrator::Rk4, 0.0125, 1e-7))
+        .unwrap()
+        .fly_reference();
+    let f = summary(&fine);
+    for tol in [1e-7, 1e-8, 1e-9, 1e-10] {
+        let a = AscentProblem::new(cfg(Integrator::Adaptive, 0.2, tol))
+            .unwrap()
+            .fly_reference();
+        let t = &a.legs[0].trajectory;
+        assert_eq!(t.n_latch_steps, 1, "tolerance {tol:e}");
+        let s = a.samples().find(|s| s.phi == 0.0).expect("coasts");
+        // 1e-3 Pa is 8 us of flight here (dq/dt is about -130 Pa/s).
+        assert!(
+            (s.q_pa - 2_500.0).abs() < 1e-3,
+            "coast starts at q {}",
+            s.q_pa
+        );
+        assert_within(
+            &format!("pull-up reference, adaptive {tol:e}"),
+            &summary(&a),
+            &f,
+            1e-3,
+        );
+    }
+}

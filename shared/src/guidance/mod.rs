@@ -562,6 +562,14 @@ pub trait Guidance {
     /// start state, never inside a step.
     fn continuous_step_start(&mut self, _input: &GuidanceInput<'_>, _z: &[f64]) {}
 
+    /// A value that becomes >= 0 where `continuous_step_start` would switch a latch at
+    /// `input` (None: no latch pending). The adaptive integrator, whose steps can be seconds
+    /// long, locates that crossing on its dense output and ends the step there, so that the
+    /// latch switches at its time and not at the end of a long step. Default: None.
+    fn continuous_latch_event(&self, _input: &GuidanceInput<'_>) -> Option<f64> {
+        None
+    }
+
     /// Whether the continuous command depends on the forces of the controls (lift, drag,
     /// thrust, n_a of the input), so that the propagator solves the algebraic loop at each
     /// stage by repeating command, trim and forces until the controls settle. Default: whether

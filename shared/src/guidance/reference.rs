@@ -441,6 +441,11 @@ impl Guidance for PullUpReference {
         }
     }
 
+    /// The coast latch: q falling below `coast_below_q_pa`.
+    fn continuous_latch_event(&self, u: &GuidanceInput<'_>) -> Option<f64> {
+        (!self.coasting).then_some(self.coast_below_q_pa - u.q_pa)
+    }
+
     fn command_continuous(
         &mut self,
         _u: &GuidanceInput<'_>,

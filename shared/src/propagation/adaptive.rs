@@ -457,7 +457,43 @@ impl Simulator {
             };
             traj.n_rk4_steps += 1;
             let t0 = y.t_s;
-            let (y_new, z_new) = unflat(&att.y1, t0 + h_used);
+            let (mut y_new, mut z_new) = unflat(&att.y1, t0 + h_used);
+            // A latch of the law that switches inside the step ends the step there.
+            let mut theta_end = 1.0;
+            if self
+                .latch_value(&y_new, held, guidance, flags, stop, h_used)
+                .is_some_and(|g| g > 0.0)
+            {
+                let fa = self
+                    .latch_value(&y, held_k1, guidance, flags, stop, h_used)
+                    .unwrap_or(-1.0);
+                if fa <= 0.0 {
+                    let mut g = |theta: f64| -> f64 {
+                        let (s, _) = unflat(
+                            &dense(&y0, &att.y1, &att.k, h_used, theta, n),
+                            t0 + theta * h_used,
+                        );
+                        self.latch_value(&s, held_k1, guidance, flags, stop, h_used)
+                            .unwrap_or(f64::NAN)
+                    };
+                    // The end of the final bracket, moved on until the value is > 0 (a
+                    // latch's condition is strict: q < 2,500 Pa switches, q = 2,500 Pa does
+                    // not), so that the latch switches at the next step's start.
+                    theta_end = illinois(fa, &mut g, ZeroExit::Bracket);
+                    let mut nudge = 1e-12;
+                    while theta_end < 1.0 && !(g(theta_end) > 0.0) {
+                        theta_end = (theta_end + nudge).min(1.0);
+                        nudge *= 4.0;
+                    }
+                    if theta_end < 1.0 {
+                        (y_new, z_new) = unflat(
+                            &dense(&y0, &att.y1, &att.k, h_used, theta_end, n),
+                            t0 + theta_end * h_used,
+                        );
+                        traj.n_latch_steps += 1;
+                    }
+                }
+            }
             let kin = Kinematics::of(&y_new);
             let any_hit = EVENTS.iter().any(|&ev| {
                 event_value_kin(ev, &kin, y_new.mass_kg, stop, &flags).is_some_and(|g| g >= 0.0)
@@ -466,13 +502,16 @@ impl Simulator {
             for ev in EVENTS.into_iter().filter(|_| any_hit) {
                 if event_value_kin(ev, &kin, y_new.mass_kg, stop, &flags).is_some_and(|g| g >= 0.0)
                 {
-                    let theta = self.locate_dense(ev, &y, &y0, &att, h_used, n, stop, &flags);
+                    let theta = theta_end
+                        * self.locate_dense(ev, &y, &y0, &att, h_used, theta_end, n, stop, &flags);
                     if first.is_none_or(|(t0, _)| theta < t0) {
                         first = Some((theta, ev));
                     }
                 }
             }
-            let t_stop = first.map_or(t0 + h_used, |(theta, _)| t0 + theta.min(1.0) * h_used);
+            let t_stop = first.map_or(t0 + theta_end * h_used, |(theta, _)| {
+                t0 + theta.min(theta_end) * h_used
+            });
             // Samples inside the step from the dense output, before the stop.
             let mut ts = t0 + ad.sample_dt_s;
             while ts < t_stop - 1e-9 {
@@ -508,7 +547,7 @@ impl Simulator {
                 ts += ad.sample_dt_s;
             }
             if let Some((theta, ev)) = first {
-                let (y_end, z_end) = if theta >= 1.0 {
+                let (y_end, z_end) = if theta >= theta_end {
                     (y_new, z_new)
                 } else {
                     unflat(&dense(&y0, &att.y1, &att.k, h_used, theta, n), t_stop)
@@ -518,7 +557,7 @@ impl Simulator {
                 let mut fl = flags;
                 let act = Some(ElevonActuator {
                     from_deg: held_k1.elevon_deg,
-                    max_move_deg: ELEVON_RATE_DEG_S * theta.min(1.0) * h_used,
+                    max_move_deg: ELEVON_RATE_DEG_S * theta.min(theta_end) * h_used,
                 });
                 let mut scratch = Trajectory::empty();
                 if self
@@ -555,7 +594,7 @@ impl Simulator {
             if !flags.gamma_armed && kin.vel_m_s >= stop.gamma_check_arm_vel_m_s {
                 flags.gamma_armed = true;
             }
-            elevon_prev = Some((held_k1.elevon_deg, h_used));
+            elevon_prev = Some((held_k1.elevon_deg, theta_end * h_used));
             y = y_next;
             z = z_new;
             h = h_next;
@@ -702,7 +741,46 @@ impl Simulator {
         Ok(Attempt { y1, k, err })
     }
 
-    /// Theta in (0, 1] at which `ev` occurs within an accepted step, on the dense output.
+    /// The law's latch event value at `y` (forces of the controls `held`), if it has one.
+    #[allow(clippy::too_many_arguments)]
+    fn latch_value(
+        &self,
+        y: &State,
+        held: Held,
+        guidance: &dyn Guidance,
+        flags: Flags,
+        stop: &StopConditions,
+        h: f64,
+    ) -> Option<f64> {
+        let kin = Kinematics::of(y);
+        let atm = self.atmosphere.sample(kin.alt_m);
+        let mut hd = held;
+        let pre = self.eval_at(
+            y,
+            kin,
+            (atm.density_kg_m3, atm.speed_of_sound_m_s),
+            &mut hd,
+            flags.on_ground,
+            None,
+            None,
+        );
+        let input = self.stage_input(
+            y,
+            kin,
+            &atm,
+            &pre,
+            &held,
+            flags.on_ground,
+            stop,
+            h,
+            guidance,
+            guidance.needs_angles(),
+        );
+        guidance.continuous_latch_event(&input)
+    }
+
+    /// Theta in (0, 1] at which `ev` occurs within the first `theta_max` of an accepted step
+    /// (as a fraction of that part), on the dense output.
     #[allow(clippy::too_many_arguments)]
     fn locate_dense(
         &self,
@@ -711,6 +789,7 @@ impl Simulator {
         y0: &Flat,
         att: &Attempt,
         h: f64,
+        theta_max: f64,
         n: usize,
         stop: &StopConditions,
         flags: &Flags,
@@ -723,7 +802,8 @@ impl Simulator {
             return 0.0;
         }
         let mut g = |theta: f64| -> f64 {
-            let (s, _) = unflat(&dense(y0, &att.y1, &att.k, h, theta, n), y.t_s + theta * h);
+            let th = theta * theta_max;
+            let (s, _) = unflat(&dense(y0, &att.y1, &att.k, h, th, n), y.t_s + th * h);
             self.event_value(ev, &s, stop, flags).unwrap_or(0.0)
         };
         illinois(fa, &mut g, ZeroExit::Iterate)

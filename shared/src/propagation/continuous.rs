@@ -605,6 +605,7 @@ impl Trajectory {
             n_rk4_steps: 0,
             n_rejected_steps: 0,
             n_forced_steps: 0,
+            n_latch_steps: 0,
         }
     }
 }
