@@ -481,7 +481,11 @@ impl Simulator {
                     // not), so that the latch switches at the next step's start.
                     theta_end = illinois(fa, &mut g, ZeroExit::Bracket);
                     let mut nudge = 1e-12;
-                    while theta_end < 1.0 && !(g(theta_end) > 0.0) {
+                    while theta_end < 1.0 {
+                        let v = g(theta_end);
+                        if v > 0.0 {
+                            break;
+                        }
                         theta_end = (theta_end + nudge).min(1.0);
                         nudge *= 4.0;
                     }
