@@ -190,8 +190,9 @@ fn adaptive_reference_agrees_with_fine_rk4_and_stops_on_target() {
     );
 }
 
-/// The best individual of CL-gamma seed 3747925739 (docs/results/v2/runs/
-/// CL-gamma-3747925739, continuous revision 4). It flies with alpha at its 12 deg limit near
+/// The best individual of CL-gamma seed 3747925739 in continuous revision 4 (docs/results/v2/
+/// runs/CL-gamma-3747925739 as stored at commit f7ab14d; the directory now holds the
+/// revision-5 rerun). It flies with alpha at its 12 deg limit near
 /// Mach 5.9, where revision 4's anti-windup test (the lagged alpha within 1e-12 rad of the
 /// limit) made the flight time depend on rounding: RK4 converged slowly towards 1,343.5 s and
 /// the adaptive integrator to 1,314 s. From revision 5 all agree.
@@ -212,8 +213,9 @@ const GAMMA_LAW_SEED2_BEST: [f64; 14] = [
     0.005037182405702962,
 ];
 
-/// The best individual of CL-gamma seed 3176319168 (docs/results/v2/runs/
-/// CL-gamma-3176319168, continuous revision 4): it crosses the trim fold near Mach 3.2,
+/// The best individual of CL-gamma seed 3176319168 in continuous revision 4 (docs/results/v2/
+/// runs/CL-gamma-3176319168 as stored at commit c6902c1; the directory now holds the
+/// revision-5 rerun): it crosses the trim fold near Mach 3.2,
 /// untrimmed for 3-5 s, the most step-sensitive stretch of these flights.
 const GAMMA_LAW_SEED1_BEST: [f64; 14] = [
     0.0021015324326517223,
