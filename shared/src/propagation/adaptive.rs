@@ -327,27 +327,15 @@ impl Simulator {
             traj.samples.reserve(est.min(50_000));
         }
         let t_end = initial.t_s + cfg.max_time_s.max(0.0);
-        let mut y = *initial;
-        let kin0 = Kinematics::of(&y);
-        let mut flags = Flags {
-            on_ground: false,
-            airborne: !stop.runway || kin0.alt_m > stop.liftoff_clearance_m,
-            gamma_armed: kin0.vel_m_s >= stop.gamma_check_arm_vel_m_s,
-        };
-        if stop.runway && kin0.alt_m <= 1e-6 {
-            y = project_to_runway(&y);
-            flags.on_ground = true;
-        }
-        let cmd0 = guidance.initial_command();
-        if !cmd0.is_finite() {
-            return self.fail(traj, "initial guidance command is not finite".into());
-        }
-        let mut held = self.trim(&y, &cmd0);
-        let mut z: Z = [0.0; MAX_CONTROLLER_STATES];
         let mut h = cfg.integration_dt_s.min(ad.max_step_s);
-        // The previous accepted step's error (PI control) and whether this step was rejected.
+        let (mut y, mut flags, mut held, z) =
+            match self.continuous_start(initial, guidance, stop, nz, h) {
+                Ok(v) => v,
+                Err(reason) => return self.fail(traj, reason),
+            };
+        let mut z = z;
+        // The previous accepted step's error (PI control).
         let mut err_prev = 1e-4f64;
-        self.init_controller(&y, &mut held, guidance, flags, stop, h, nz, &mut z);
         let mut last: Option<Sample> = None;
         let mut elevon_prev: Option<(f64, f64)> = None;
         loop {
@@ -609,46 +597,6 @@ impl Simulator {
         }
     }
 
-    /// The law's initial controller states, from the input at the initial state.
-    #[allow(clippy::too_many_arguments)]
-    fn init_controller(
-        &self,
-        y: &State,
-        held: &mut Held,
-        guidance: &mut dyn Guidance,
-        flags: Flags,
-        stop: &StopConditions,
-        h: f64,
-        nz: usize,
-        z: &mut Z,
-    ) {
-        let input_held = *held;
-        let kin = Kinematics::of(y);
-        let atm = self.atmosphere.sample(kin.alt_m);
-        let pre = self.eval_at(
-            y,
-            kin,
-            (atm.density_kg_m3, atm.speed_of_sound_m_s),
-            held,
-            flags.on_ground,
-            None,
-            None,
-        );
-        let input = self.stage_input(
-            y,
-            kin,
-            &atm,
-            &pre,
-            &input_held,
-            flags.on_ground,
-            stop,
-            h,
-            guidance,
-            false,
-        );
-        guidance.continuous_init(&input, &mut z[..nz]);
-    }
-
     /// Records a sample: extrema, observer, stored samples, and the untrimmed time of the
     /// interval since the previous sample.
     fn push_sample(
@@ -756,25 +704,12 @@ impl Simulator {
         stop: &StopConditions,
         h: f64,
     ) -> Option<f64> {
-        let kin = Kinematics::of(y);
-        let atm = self.atmosphere.sample(kin.alt_m);
         let mut hd = held;
-        let pre = self.eval_at(
+        let input = self.input_at(
             y,
-            kin,
-            (atm.density_kg_m3, atm.speed_of_sound_m_s),
             &mut hd,
-            flags.on_ground,
-            None,
-            None,
-        );
-        let input = self.stage_input(
-            y,
-            kin,
-            &atm,
-            &pre,
             &held,
-            flags.on_ground,
+            flags,
             stop,
             h,
             guidance,

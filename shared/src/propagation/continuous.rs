@@ -101,41 +101,12 @@ impl Simulator {
             traj.samples.reserve(est.min(50_000));
         }
         let t_end = initial.t_s + cfg.max_time_s.max(0.0);
-        let mut y = *initial;
-        let kin0 = Kinematics::of(&y);
-        let mut flags = Flags {
-            on_ground: false,
-            airborne: !stop.runway || kin0.alt_m > stop.liftoff_clearance_m,
-            gamma_armed: kin0.vel_m_s >= stop.gamma_check_arm_vel_m_s,
-        };
-        if stop.runway && kin0.alt_m <= 1e-6 {
-            y = project_to_runway(&y);
-            flags.on_ground = true;
-        }
-        let cmd0 = guidance.initial_command();
-        if !cmd0.is_finite() {
-            return self.fail(traj, "initial guidance command is not finite".into());
-        }
-        let mut held = self.trim(&y, &cmd0);
-        let mut z: Z = [0.0; MAX_CONTROLLER_STATES];
-        {
-            let input_held = held;
-            let (kin, atm) = self.stage_env(&y);
-            let pre = self.pre_eval(&y, kin, &atm, &mut held, flags.on_ground);
-            let input = self.stage_input(
-                &y,
-                kin,
-                &atm,
-                &pre,
-                &input_held,
-                flags.on_ground,
-                stop,
-                h_step,
-                guidance,
-                false,
-            );
-            guidance.continuous_init(&input, &mut z[..nz]);
-        }
+        let (mut y, mut flags, mut held, z) =
+            match self.continuous_start(initial, guidance, stop, nz, h_step) {
+                Ok(v) => v,
+                Err(reason) => return self.fail(traj, reason),
+            };
+        let mut z = z;
         let mut last: Option<Sample> = None;
         let mut step_index: usize = 0;
         // The elevon at the previous step start and that step's length (the rate limit of
@@ -254,6 +225,71 @@ impl Simulator {
                 return self.finish(traj, y, held, flags, stop, StopReason::TimeLimit, true);
             }
         }
+    }
+
+    /// The start of a continuous-mode flight (RK4 or adaptive): the runway flags, the initial
+    /// state (on the runway when it starts there), the trim of the law's initial command and
+    /// the law's initial controller states from the input at that state.
+    pub(super) fn continuous_start(
+        &self,
+        initial: &State,
+        guidance: &mut dyn Guidance,
+        stop: &StopConditions,
+        nz: usize,
+        h: f64,
+    ) -> Result<(State, Flags, Held, Z), String> {
+        let mut y = *initial;
+        let kin0 = Kinematics::of(&y);
+        let mut flags = Flags {
+            on_ground: false,
+            airborne: !stop.runway || kin0.alt_m > stop.liftoff_clearance_m,
+            gamma_armed: kin0.vel_m_s >= stop.gamma_check_arm_vel_m_s,
+        };
+        if stop.runway && kin0.alt_m <= 1e-6 {
+            y = project_to_runway(&y);
+            flags.on_ground = true;
+        }
+        let cmd0 = guidance.initial_command();
+        if !cmd0.is_finite() {
+            return Err("initial guidance command is not finite".into());
+        }
+        let mut held = self.trim(&y, &cmd0);
+        let mut z: Z = [0.0; MAX_CONTROLLER_STATES];
+        let input_held = held;
+        let input = self.input_at(&y, &mut held, &input_held, flags, stop, h, guidance, false);
+        guidance.continuous_init(&input, &mut z[..nz]);
+        Ok((y, flags, held, z))
+    }
+
+    /// The guidance input at `y` from the forces of the provisional controls `held` (whose
+    /// cached lift/drag nodes the force evaluation updates); the input's controls are
+    /// `input_held`'s.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn input_at<'a>(
+        &'a self,
+        y: &State,
+        held: &mut Held,
+        input_held: &Held,
+        flags: Flags,
+        stop: &StopConditions,
+        h: f64,
+        guidance: &dyn Guidance,
+        angles: bool,
+    ) -> GuidanceInput<'a> {
+        let (kin, atm) = self.stage_env(y);
+        let pre = self.pre_eval(y, kin, &atm, held, flags.on_ground);
+        self.stage_input(
+            y,
+            kin,
+            &atm,
+            &pre,
+            input_held,
+            flags.on_ground,
+            stop,
+            h,
+            guidance,
+            angles,
+        )
     }
 
     /// Kinematics and atmosphere of a state.
