@@ -1357,6 +1357,24 @@ fn section_phase_tables(ctx: &mut Ctx) -> String {
     s
 }
 
+/// Whether the copy `r` (a run with `shared_from`) is still the stored run of its source case
+/// for the same seed (the same computation: finish time and wall time). Once the source has
+/// been rerun with another spec (CL-gamma turned continuous, while CL-gamma-hold kept the
+/// hold-mode computation it shared), the copy is the only record of its computation and
+/// shows its own wall time. False for a run that is no copy.
+fn copy_of_stored_source<'r>(r: &StoredRun, all: impl IntoIterator<Item = &'r StoredRun>) -> bool {
+    let Some(from) = &r.shared_from else {
+        return false;
+    };
+    all.into_iter().any(|o| {
+        &o.case == from
+            && o.shared_from.is_none()
+            && o.seed == r.seed
+            && o.finished_unix_s == r.finished_unix_s
+            && o.wall_time_s.to_bits() == r.wall_time_s.to_bits()
+    })
+}
+
 fn section_times(ctx: &Ctx) -> String {
     let mut s = String::from("## Wall time per job against the thesis's CPU time\n\n");
     let all: Vec<&RunView> = ctx.views.values().flatten().collect();
@@ -1393,17 +1411,22 @@ fn section_times(ctx: &Ctx) -> String {
             f64::NAN
         };
         let th = case.and_then(|c| thesis_cpu_s(c, r.seed_no));
+        let source_is_same_job = copy_of_stored_source(r.run, all.iter().map(|o| o.run));
         let (wall, per500, ratio) = match &r.run.shared_from {
             // The wall time is that of the case that ran the computation.
-            Some(from) => (format!("run of {from}"), "–".into(), "–".into()),
-            None => (
+            Some(from) if source_is_same_job => (format!("run of {from}"), "–".into(), "–".into()),
+            _ => (
                 format!(
-                    "{}{}",
+                    "{}{}{}",
                     num(r.run.wall_time_s, 1),
                     if r.run.shared_machine() {
                         " (busy machine)"
                     } else {
                         ""
+                    },
+                    match &r.run.shared_from {
+                        Some(from) => format!(" (run by {from} with this spec)"),
+                        None => String::new(),
                     }
                 ),
                 num(per500, 0),
@@ -1432,7 +1455,9 @@ fn section_times(ctx: &Ctx) -> String {
         "\"wall per 500 gen\" scales a shortened run linearly to the thesis's 500 generations \
          (trajectory lengths change as the population converges, so it is an estimate; only \
          runs of 500 generations measure it). \"run of X\": the case submits the same computation \
-         as case X (the same job spec but for its name), so X's run is stored for both. \
+         as case X (the same job spec but for its name), so X's run is stored for both; \
+         \"run by X with this spec\": X ran this computation, and X's stored run has since been \
+         computed with another spec. \
          \"busy machine\": the 1-minute load at the start or end of the job exceeded its workers + 0.5 \
          (other work shared the cores), so the wall time measures that load too; such runs are \
          left out of the standard-run timing check.\n\n",
@@ -1596,6 +1621,38 @@ mod tests {
             "{}",
             c.detail
         );
+    }
+
+    /// A stored copy is "run of X" while X's stored run is the computation it copied, and shows
+    /// its own wall time once X has been rerun (the CL-gamma-hold label defect of issue #23).
+    #[test]
+    fn a_copy_is_a_run_of_its_source_until_the_source_is_rerun() {
+        let t = TempDir::new("share-wall");
+        let acc = crate::reproduce::tests::ACC_JOB;
+        let cat = catalogue_in(
+            &t.0,
+            &[
+                ("Thr-S3", "thr-s3.toml", "control-parameters", acc),
+                ("Thr-S4", "thr-s3.toml", "control-parameters", acc),
+            ],
+        );
+        let mut thr3 = hand_run(&[(false, 0.0, 0.01, 0.1)]);
+        thr3.case = "Thr-S3".into();
+        thr3.seed = THESIS_SEEDS[0];
+        thr3.wall_time_s = 957.5;
+        let job4 = plan_job(&cat, cat.case("Thr-S4").unwrap(), THESIS_SEEDS[0], false).unwrap();
+        let thr4 = thr3.shared_as(&job4);
+        assert!(copy_of_stored_source(&thr4, [&thr3, &thr4]));
+        assert!(!copy_of_stored_source(&thr3, [&thr3, &thr4]), "not a copy");
+        // Another seed of the source is not the copied computation.
+        let mut other_seed = thr3.clone();
+        other_seed.seed = THESIS_SEEDS[1];
+        assert!(!copy_of_stored_source(&thr4, [&other_seed, &thr4]));
+        // The source rerun (another spec, another finish and wall time).
+        let mut rerun = thr3.clone();
+        rerun.wall_time_s = 2551.9;
+        rerun.finished_unix_s += 3600;
+        assert!(!copy_of_stored_source(&thr4, [&rerun, &thr4]));
     }
 
     /// The optimiser comparison uses only the runs (problem and seed) that every method has:
