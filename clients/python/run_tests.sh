@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Generates the Python stubs from proto/ and runs, with the venv's Python (.ci/extras makes it):
+# Runs, with the venv's Python (.ci/extras makes it):
 #   clients/python/tests   the client end to end against a real coordinator and two workers,
-#                          and server reflection without stubs
+#                          server reflection without stubs, the committed stubs against proto/
+#                          (gen.sh --check), and `pip install clients/python` into a fresh venv
 #   deploy/k8s             Kubernetes manifests (schemas, cross-references, flags)
 #   deploy/systemd         systemd units (systemd-analyze verify/security, flags)
 #   deploy/local           the archipelago experiment summary (experiment_table.py)
@@ -16,7 +17,6 @@ if [[ ! -x "$py" ]]; then
   echo "run_tests.sh: $py not found; run .ci/extras first (creates .venv)" >&2
   exit 1
 fi
-PYTHON="$py" "$here/gen.sh"
 if [[ -z "${ASCENT_BIN_DIR:-}" ]]; then
   (cd "$root" && cargo build --release --quiet -p ascent-coordinator -p ascent-worker)
   export ASCENT_BIN_DIR="${CARGO_TARGET_DIR:-$root/target}/release"

@@ -1,8 +1,9 @@
 """Python client of the Ascent gRPC service (package ``ascent.v1``).
 
-The protobuf/gRPC stubs are generated from ``proto/`` by ``clients/python/gen.sh`` into
-``ascent_client/_generated`` (not committed). ``pb`` is the messages module, ``pb_grpc`` the
-stubs module.
+The protobuf/gRPC stubs in ``ascent_client/_generated`` are generated from ``proto/`` by
+``clients/python/gen.sh`` and committed (a test fails when they are stale), so ``pip install
+clients/python`` needs no build step. ``pb`` is the messages module, ``pb_grpc`` the stubs
+module.
 """
 
 try:
@@ -10,8 +11,9 @@ try:
     from ._generated.ascent.v1 import ascent_pb2_grpc as pb_grpc
 except ImportError as e:  # pragma: no cover - the message is the point
     raise ImportError(
-        "ascent_client: the gRPC stubs are missing or stale; run clients/python/gen.sh "
-        f"(needs grpcio-tools) first ({e})"
+        "ascent_client: the gRPC stubs in ascent_client/_generated cannot be imported "
+        f"({e}); they need grpcio>=1.85.4 and protobuf>=7.35.1 (pyproject.toml). In a source "
+        "tree, clients/python/gen.sh regenerates them"
     ) from e
 
 from .client import (
