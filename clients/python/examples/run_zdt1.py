@@ -3,7 +3,6 @@
 plots the front (if matplotlib is installed).
 
     deploy/local/start.sh                                  # a coordinator and two workers
-    clients/python/gen.sh                                  # the gRPC stubs
     .venv/bin/python clients/python/examples/run_zdt1.py --generations 50 --plot front.png
 
 Notebook-style: each block below can be pasted into a Jupyter cell.
