@@ -2,7 +2,8 @@
 # Runs, with the venv's Python (.ci/extras makes it):
 #   clients/python/tests   the client end to end against a real coordinator and two workers,
 #                          server reflection without stubs, the committed stubs against proto/
-#                          (gen.sh --check), and `pip install clients/python` into a fresh venv
+#                          (gen.sh --check), `pip install clients/python` into a fresh venv, and
+#                          the pygmo bridge against real workers (pygmo's NSGA-II on ZDT1)
 #   deploy/k8s             Kubernetes manifests (schemas, cross-references, flags)
 #   deploy/systemd         systemd units (systemd-analyze verify/security, flags)
 #   deploy/local           the archipelago experiment summary (experiment_table.py)

@@ -3,7 +3,8 @@
 The protobuf/gRPC stubs in ``ascent_client/_generated`` are generated from ``proto/`` by
 ``clients/python/gen.sh`` and committed (a test fails when they are stale), so ``pip install
 clients/python`` needs no build step. ``pb`` is the messages module, ``pb_grpc`` the stubs
-module.
+module. The pygmo bridge is ``ascent_client.pygmo_bridge`` (``pip install
+'clients/python[pygmo]'``); it is not imported here, so the client works without pygmo.
 """
 
 try:

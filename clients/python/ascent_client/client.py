@@ -39,13 +39,19 @@ def _target(url: str) -> tuple[str, bool]:
     return url.rstrip("/"), tls
 
 
-def _read_token(token: str | None, token_file: str | os.PathLike | None) -> str | None:
-    """The client token: ``token``, else the file ``token_file``, else ``ASCENT_TOKEN_FILE``,
-    else ``ASCENT_TOKEN`` (as the ``ascent`` CLI reads it); surrounding whitespace removed."""
+def _read_token(
+    token: str | None,
+    token_file: str | os.PathLike | None,
+    env: tuple[str, str] = ("ASCENT_TOKEN_FILE", "ASCENT_TOKEN"),
+) -> str | None:
+    """The client token: ``token``, else the file ``token_file``, else the file named by the
+    environment variable ``env[0]`` (``ASCENT_TOKEN_FILE``), else the token in ``env[1]``
+    (``ASCENT_TOKEN``), as the ``ascent`` CLI reads it; surrounding whitespace removed. Workers
+    take ``("ASCENT_WORKER_TOKEN_FILE", "ASCENT_WORKER_TOKEN")``, as ``ascent-worker`` does."""
     if token is None and token_file is None:
-        token_file = os.environ.get("ASCENT_TOKEN_FILE") or None
+        token_file = os.environ.get(env[0]) or None
         if token_file is None:
-            token = os.environ.get("ASCENT_TOKEN") or None
+            token = os.environ.get(env[1]) or None
     if token is None and token_file is not None:
         with open(token_file, encoding="utf-8") as f:
             token = f.read()
@@ -96,6 +102,48 @@ class JobFailed(RuntimeError):
         self.result = result
 
 
+def make_channel(
+    url: str,
+    *,
+    token: str | None = None,
+    tls_ca: str | os.PathLike | None = None,
+    tls_cert: str | os.PathLike | None = None,
+    tls_key: str | os.PathLike | None = None,
+) -> grpc.Channel:
+    """A channel to ``url`` (``http://host:port``, ``https://host:port`` or ``host:port``) with
+    the servers' message limit; ``token`` is sent as ``authorization: Bearer`` metadata on
+    every call. ``https://`` uses TLS, verified with the PEM CA ``tls_ca`` (default: the system
+    roots); ``tls_cert`` + ``tls_key`` are a client certificate for mutual TLS."""
+    target, tls = _target(url)
+    options = [
+        ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
+        ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
+    ]
+    if tls or tls_ca is not None or tls_cert is not None:
+        if not tls:
+            raise ValueError(f"TLS options given but {url} is not an https:// URL")
+        if (tls_cert is None) != (tls_key is None):
+            raise ValueError("tls_cert and tls_key go together")
+
+        def read(p):
+            if p is None:
+                return None
+            with open(p, "rb") as f:
+                return f.read()
+
+        creds = grpc.ssl_channel_credentials(
+            root_certificates=read(tls_ca),
+            private_key=read(tls_key),
+            certificate_chain=read(tls_cert),
+        )
+        channel = grpc.secure_channel(target, creds, options=options)
+    else:
+        channel = grpc.insecure_channel(target, options=options)
+    if token is not None:
+        channel = grpc.intercept_channel(channel, _TokenInterceptor(token))
+    return channel
+
+
 class AscentClient:
     """Connection to one coordinator.
 
@@ -122,34 +170,13 @@ class AscentClient:
         roots); ``tls_cert`` + ``tls_key`` are a client certificate for mutual TLS."""
         self.url = coordinator or os.environ.get("ASCENT_COORDINATOR", DEFAULT_COORDINATOR)
         self.timeout_s = timeout_s
-        target, tls = _target(self.url)
-        options = [
-            ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
-            ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
-        ]
-        if tls or tls_ca is not None or tls_cert is not None:
-            if not tls:
-                raise ValueError(f"TLS options given but {self.url} is not an https:// URL")
-            if (tls_cert is None) != (tls_key is None):
-                raise ValueError("tls_cert and tls_key go together")
-
-            def read(p):
-                if p is None:
-                    return None
-                with open(p, "rb") as f:
-                    return f.read()
-
-            creds = grpc.ssl_channel_credentials(
-                root_certificates=read(tls_ca),
-                private_key=read(tls_key),
-                certificate_chain=read(tls_cert),
-            )
-            self.channel = grpc.secure_channel(target, creds, options=options)
-        else:
-            self.channel = grpc.insecure_channel(target, options=options)
-        tok = _read_token(token, token_file)
-        if tok is not None:
-            self.channel = grpc.intercept_channel(self.channel, _TokenInterceptor(tok))
+        self.channel = make_channel(
+            self.url,
+            token=_read_token(token, token_file),
+            tls_ca=tls_ca,
+            tls_cert=tls_cert,
+            tls_key=tls_key,
+        )
         self.stub = pb_grpc.CoordinatorStub(self.channel)
 
     # -- lifecycle --------------------------------------------------------------------------

@@ -29,7 +29,14 @@ def bin_dir() -> Path:
 class Proc:
     """A server process started with ``--print-address``; ``addr`` is the bound host:port."""
 
-    def __init__(self, name: str, args: list[str], log_dir: Path, timeout_s: float = 30.0):
+    def __init__(
+        self,
+        name: str,
+        args: list[str],
+        log_dir: Path,
+        timeout_s: float = 30.0,
+        env: dict[str, str] | None = None,
+    ):
         exe = bin_dir() / name
         if not exe.is_file():
             raise FileNotFoundError(
@@ -38,7 +45,7 @@ class Proc:
             )
         self.name = name
         self.log = log_dir / f"{name}-{time.monotonic_ns()}.log"
-        env = dict(os.environ, RUST_LOG=os.environ.get("RUST_LOG", "warn"))
+        env = {**os.environ, "RUST_LOG": os.environ.get("RUST_LOG", "warn"), **(env or {})}
         with open(self.log, "wb") as log:
             self.p = subprocess.Popen(
                 [str(exe), *args, "--print-address"],
@@ -129,3 +136,27 @@ def cluster(tmp_path_factory: pytest.TempPathFactory):
         yield c
     finally:
         c.stop()
+
+
+@pytest.fixture(scope="module")
+def start_worker(tmp_path_factory: pytest.TempPathFactory):
+    """Starts static ``ascent-worker`` processes (no coordinator; ``env`` adds variables, e.g.
+    ``ASCENT_WORKER_FAULTS``); all are stopped at the end of the module."""
+    log_dir = tmp_path_factory.mktemp("workers")
+    procs: list[Proc] = []
+
+    def start(env: dict[str, str] | None = None, threads: int = 1) -> Proc:
+        p = Proc(
+            "ascent-worker",
+            ["--listen", "127.0.0.1:0", "--threads", str(threads)],
+            log_dir,
+            env=env,
+        )
+        procs.append(p)
+        return p
+
+    try:
+        yield start
+    finally:
+        for p in reversed(procs):
+            p.stop()

@@ -56,6 +56,11 @@ meta = md.metadata("ascent-client")
 out["extras"] = sorted(meta.get_all("Provides-Extra") or [])
 out["requires"] = sorted(meta.get_all("Requires-Dist") or [])
 out["absent"] = [m for m in ("pygmo", "numpy", "matplotlib") if importlib.util.find_spec(m) is None]
+try:
+    import ascent_client.pygmo_bridge  # noqa: F401
+    out["bridge"] = "imported"
+except ImportError as e:
+    out["bridge"] = str(e)
 print(json.dumps(out))
 """
 
@@ -98,3 +103,4 @@ def test_pip_install_into_a_fresh_venv(tmp_path, cluster):
     assert any(r.startswith("pygmo") and 'extra == "pygmo"' in r for r in out["requires"])
     assert any(r.startswith("matplotlib") and 'extra == "plot"' in r for r in out["requires"])
     assert out["absent"] == ["pygmo", "numpy", "matplotlib"]
+    assert "pip install 'ascent-client[pygmo]'" in out["bridge"], out["bridge"]
