@@ -4,7 +4,6 @@
 //! (e.g. `archipelago.islands[0].population: must be >= 8, got 2`). Pure: no I/O.
 
 use crate::algo::{self, AlgorithmSpec};
-use crate::objective::ObjectiveExpr;
 use crate::problem::{self, ProblemInfo};
 use ascent_moo::algo::{MigrationRate, ReplacementPolicy, SelectionPolicy};
 pub use ascent_moo::archipelago::{island_seed, Shrink, ShrinkMode, Topology};
@@ -649,7 +648,7 @@ impl JobSpec {
             }
             let mut exprs = Vec::new();
             for (j, o) in s.objectives.iter().enumerate() {
-                let e = ObjectiveExpr::parse(o, &info.raw_names)
+                let e = crate::objective::parse(o, &info.raw_names)
                     .map_err(|m| err(format!("{field}.objectives[{j}]"), m))?;
                 exprs.push(e);
             }

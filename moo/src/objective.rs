@@ -3,32 +3,18 @@
 //! coordinator composes each stage's objectives from the raw vectors that workers return, so a
 //! stage switch needs no re-evaluation. Pure: no I/O.
 //!
-//! The parser is the simulator crate's ([`ascent_shared::objectives::ObjectiveExpr::parse_with`],
-//! here over the problem's raw names); this module keeps the coordinator's form of the result
-//! (public terms, `String` errors) and its plain-sum composition.
+//! There is one expression type, the simulator crate's
+//! [`ascent_shared::objectives::ObjectiveExpr`], parsed here over the problem's raw names
+//! ([`parse`]). Its composition counts a non-finite component as the penalty cap; the raw
+//! vectors that reach the archipelago are finite (workers sanitise them and a failed
+//! evaluation is `FAILED_RAW_VALUE`), so the sums are the plain sums, bit for bit.
 
-use ascent_shared::objectives::ObjectiveExpr as SharedExpr;
+pub use ascent_shared::objectives::ObjectiveExpr;
 
-/// A parsed expression: `sum(coef * raw[index])`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ObjectiveExpr {
-    pub terms: Vec<(f64, usize)>,
-}
-
-impl ObjectiveExpr {
-    /// Parses `text` against the raw names; the error names the unknown term.
-    pub fn parse(text: &str, raw_names: &[String]) -> Result<Self, String> {
-        SharedExpr::parse_with(text, raw_names)
-            .map(|e| Self {
-                terms: e.terms().to_vec(),
-            })
-            .map_err(|e| e.to_string())
-    }
-
-    /// Value of the expression for a raw vector (caller guarantees the length).
-    pub fn compose(&self, raw: &[f64]) -> f64 {
-        self.terms.iter().map(|&(c, i)| c * raw[i]).sum()
-    }
+/// Parses `text` against the problem's raw names; the error names the unknown term and lists
+/// the known names.
+pub fn parse(text: &str, raw_names: &[String]) -> Result<ObjectiveExpr, String> {
+    ObjectiveExpr::parse_with(text, raw_names).map_err(|e| e.to_string())
 }
 
 /// Composes every expression for one raw vector.
@@ -49,19 +35,23 @@ mod tests {
 
     #[test]
     fn sums_and_scales_terms() {
-        let e = ObjectiveExpr::parse("f4 + 2*f5", &names()).unwrap();
+        let e = parse("f4 + 2*f5", &names()).unwrap();
         assert_eq!(e.compose(&[1.0, 2.0, 3.0, 4.0]), 3.0 + 8.0);
-        let e = ObjectiveExpr::parse("f1 - 0.5*f2", &names()).unwrap();
-        assert_eq!(e.terms, vec![(1.0, 0), (-0.5, 1)]);
+        let e = parse("f1 - 0.5*f2", &names()).unwrap();
+        assert_eq!(e.terms(), &[(1.0, 0), (-0.5, 1)]);
+        assert_eq!(
+            compose_all(&[e, parse("f5", &names()).unwrap()], &[1.0, 4.0, 0.0, 7.0]),
+            vec![1.0 - 2.0, 7.0]
+        );
     }
 
     #[test]
     fn unknown_names_are_reported() {
-        let e = ObjectiveExpr::parse("f1+f9", &names()).unwrap_err();
+        let e = parse("f1+f9", &names()).unwrap_err();
         assert!(e.contains("`f9`"), "{e}");
         assert!(e.contains("f1, f2, f4, f5"), "{e}");
-        assert!(ObjectiveExpr::parse("", &names()).is_err());
-        assert!(ObjectiveExpr::parse("f1+", &names()).is_err());
-        assert!(ObjectiveExpr::parse("x*f1", &names()).is_err());
+        assert!(parse("", &names()).is_err());
+        assert!(parse("f1+", &names()).is_err());
+        assert!(parse("x*f1", &names()).is_err());
     }
 }

@@ -16,8 +16,9 @@ fn plan(generations: u64) -> Plan {
     let zdt1 = Benchmark::new(BenchmarkKind::Zdt1);
     let spec: AlgorithmSpec = serde_json::from_str(r#"{"algorithm": "nsga2"}"#).unwrap();
     let seed = 11;
-    let expr = |k: usize| ObjectiveExpr {
-        terms: vec![(1.0, k)],
+    let names: Vec<String> = vec!["f1".into(), "f2".into()];
+    let expr = |k: usize| -> ObjectiveExpr {
+        ascent_moo::objective::parse(&names[k], &names).expect("objective")
     };
     Plan {
         islands: (0..2)
