@@ -7,10 +7,13 @@
 //!   workers started like `ascent demo` and stopped afterwards. One job runs at a time, so the
 //!   wall time of a job is the wall time of that job alone on the workers.
 //! * Resumable: every ended job is stored as `DIR/runs/<case>-<seed>/result.json` with the hash of
-//!   the submitted spec ([`spec_hash`]). A rerun skips jobs whose stored result succeeded with
-//!   the same hash; a changed spec (catalogue edit, other generations) is run again.
+//!   the submitted spec ([`spec::spec_hash`], the workspace's one spec hash: SHA-256 of the
+//!   canonical JSON). A rerun skips jobs whose stored result succeeded with the same hash; a
+//!   changed spec (catalogue edit, other generations) is run again. Runs stored before it was
+//!   the one hash carry an FNV-1a string in their `spec_hash` field; [`plan_for`] compares
+//!   hashes recomputed from the stored spec, so they still count as their job's.
 //! * Shared runs: cases that submit the same computation (the same spec but for its `name`,
-//!   [`compute_hash`], e.g. CH2, Thr-S1 and CN3.8 all fly `ch2.toml`) are run once per seed; the
+//!   [`spec::compute_hash`], e.g. CH2, Thr-S1 and CN3.8 all fly `ch2.toml`) are run once per seed; the
 //!   others store a copy marked `shared_from` with the case that ran it.
 //! * The report ([`crate::report`]) is regenerated from whatever is stored, after every run and
 //!   with `--report-only`.
@@ -256,7 +259,7 @@ pub struct PlannedJob {
     pub seed: u64,
     pub spec: JobSpec,
     pub hash: String,
-    /// [`compute_hash`] of the spec: equal for cases that run the same computation.
+    /// [`spec::compute_hash`] of the spec: equal for cases that run the same computation.
     pub compute_hash: String,
 }
 
@@ -378,8 +381,8 @@ pub fn plan_job(cat: &Catalogue, case: &Case, seed: u64, quick: bool) -> Result<
     }
     job.validate()
         .map_err(|e| anyhow!("case {}: {}: {e}", case.id, path.display()))?;
-    let hash = spec_hash(&job)?;
-    let compute_hash = compute_hash(&job)?;
+    let hash = spec::spec_hash(&job);
+    let compute_hash = spec::compute_hash(&job);
     Ok(PlannedJob {
         case: case.id.clone(),
         seed,
@@ -387,19 +390,6 @@ pub fn plan_job(cat: &Catalogue, case: &Case, seed: u64, quick: bool) -> Result<
         hash,
         compute_hash,
     })
-}
-
-/// Hash of a submitted spec: the workspace's one spec hash ([`spec::spec_hash`], SHA-256 of
-/// the canonical JSON). Runs stored before it was the one hash carry an FNV-1a string in their
-/// `spec_hash` field; [`plan_for`] compares hashes recomputed from the stored spec, so they
-/// still count as this job's.
-pub fn spec_hash(job: &JobSpec) -> Result<String> {
-    Ok(spec::spec_hash(job))
-}
-
-/// Hash of what a spec computes ([`spec::compute_hash`]: the spec hash with the name cleared).
-pub fn compute_hash(job: &JobSpec) -> Result<String> {
-    Ok(spec::compute_hash(job))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -539,7 +529,7 @@ pub struct StoredRun {
     /// `local` (started by `ascent reproduce`) or the coordinator URL.
     #[serde(default)]
     pub coordinator: String,
-    /// The case whose run this is a copy of (the same computation, [`compute_hash`]); None when
+    /// The case whose run this is a copy of (the same computation, [`spec::compute_hash`]); None when
     /// this case ran it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shared_from: Option<String>,
@@ -829,8 +819,8 @@ pub enum Plan {
 pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
     Ok(match read_stored(&stored_path(out, &job.case, job.seed))? {
         None => Plan::New,
-        Some(r) if spec_hash(&r.spec)? != job.hash => Plan::Changed {
-            stored_hash: spec_hash(&r.spec)?,
+        Some(r) if spec::spec_hash(&r.spec) != job.hash => Plan::Changed {
+            stored_hash: spec::spec_hash(&r.spec),
         },
         Some(r) if !r.succeeded() => Plan::Retry { state: r.state },
         Some(r) if r.fitness_version != ascent_shared::objectives::FITNESS_VERSION => Plan::Stale {
@@ -844,14 +834,14 @@ pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
 }
 
 /// A succeeded stored run of another case that is the same computation as `job` (same seed,
-/// same [`compute_hash`]), searched in `stored`.
+/// same [`spec::compute_hash`]), searched in `stored`.
 pub fn find_shared<'a>(stored: &'a [StoredRun], job: &PlannedJob) -> Option<&'a StoredRun> {
     stored.iter().find(|r| {
         r.case != job.case
             && r.seed == job.seed
             && r.succeeded()
             && r.is_current()
-            && compute_hash(&r.spec).is_ok_and(|h| h == job.compute_hash)
+            && spec::compute_hash(&r.spec) == job.compute_hash
     })
 }
 
@@ -1459,7 +1449,7 @@ generations = 500
             )
             .unwrap(),
         );
-        cont.hash = spec_hash(&cont.spec).unwrap();
+        cont.hash = spec::spec_hash(&cont.spec);
         assert!(flies_continuous(&cont.spec) && !flies_continuous(&job.spec));
         let mut c = stored_for(&cont, pb::JobState::Succeeded);
         write_stored(&out, &c).unwrap();
@@ -1611,11 +1601,11 @@ generations = 500
         );
         assert_ne!(reordered, ACC_JOB);
         let b = spec::from_toml(&reordered).unwrap();
-        assert_eq!(spec_hash(&a).unwrap(), spec_hash(&b).unwrap());
+        assert_eq!(spec::spec_hash(&a), spec::spec_hash(&b));
         let mut c = a.clone();
         c.seed += 1;
-        assert_ne!(spec_hash(&a).unwrap(), spec_hash(&c).unwrap());
-        let h = spec_hash(&a).unwrap();
+        assert_ne!(spec::spec_hash(&a), spec::spec_hash(&c));
+        let h = spec::spec_hash(&a);
         assert!(
             h.len() == 64 && h.bytes().all(|b| b.is_ascii_hexdigit()),
             "{h}"
