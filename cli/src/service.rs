@@ -167,15 +167,21 @@ pub struct ListArgs {
     conn: Conn,
 }
 
+/// Generations and population of the demo's default job.
+const DEMO_GENERATIONS: u32 = 20;
+const DEMO_POPULATION: u32 = 100;
+
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Generations of the default job.
-    #[arg(long, default_value_t = 20)]
-    generations: u32,
-    /// Population of the default job.
-    #[arg(long, default_value_t = 100)]
-    population: u32,
-    /// Job file to run instead of the default job.
+    /// Generations of the default job (20 when not given); with --job, overrides the file's
+    /// stop.generations only when given.
+    #[arg(long)]
+    generations: Option<u32>,
+    /// Population of every island of the default job (100 when not given); with --job,
+    /// overrides the file's populations only when given.
+    #[arg(long)]
+    population: Option<u32>,
+    /// Job file to run instead of the default job (its own generations and populations).
     #[arg(long)]
     job: Option<PathBuf>,
     /// Where the result files go.
@@ -598,10 +604,17 @@ pub fn run_workers(a: ListArgs) -> Result<()> {
 
 pub fn run_demo(a: DemoArgs) -> Result<()> {
     let mut job = match &a.job {
-        Some(p) => load_job(p, Some(a.generations), Some(a.population), None)?,
+        // A job file keeps its own generations and populations unless the flags are given
+        // (until this was fixed, the flags' defaults of 20 and 100 silently replaced them).
+        Some(p) => load_job(p, a.generations, a.population, None)?,
         None => {
             let mut j = spec::from_toml(DEFAULT_JOB).map_err(|e| anyhow!("default job: {e}"))?;
-            apply_overrides(&mut j, Some(a.generations), Some(a.population), None);
+            apply_overrides(
+                &mut j,
+                Some(a.generations.unwrap_or(DEMO_GENERATIONS)),
+                Some(a.population.unwrap_or(DEMO_POPULATION)),
+                None,
+            );
             j
         }
     };

@@ -44,6 +44,43 @@ fn demo_runs_end_to_end() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// `ascent demo --job FILE` runs the file's own generations and population: the flags'
+/// defaults (20 and 100) used to replace them silently, so a 500-generation study ran 20. A
+/// ZDT1 file of 7 generations, population 12; then the same file with `--generations 3`.
+#[test]
+fn demo_job_file_keeps_its_generations_unless_overridden() {
+    let out = temp_dir("demo-job");
+    let job = out.join("zdt1.toml");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(
+        &job,
+        "name = \"demo-job\"\nseed = 5\nreference_point = [11.0, 11.0]\n\
+         [problem.benchmark]\nname = \"zdt1\"\n\
+         [[archipelago.islands]]\nalgorithm = \"nsga2\"\npopulation = 12\n\
+         [stop]\ngenerations = 7\n",
+    )
+    .unwrap();
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let o = Command::new(bin("ascent"))
+            .args(["demo", "--json", "--job"])
+            .arg(&job)
+            .args(extra)
+            .arg("--out")
+            .arg(out.join("o"))
+            .output()
+            .expect("run ascent demo");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).expect("demo --json prints JSON")
+    };
+    let r = run(&[]);
+    assert_eq!(r["generations"], 7, "the file's stop.generations");
+    assert_eq!(r["evaluations"], 12 * 8);
+    let r = run(&["--generations", "3"]);
+    assert_eq!(r["generations"], 3, "--generations given");
+    assert_eq!(r["evaluations"], 12 * 4);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 #[test]
 fn submit_wait_json_prints_the_result() {
     let rt = tokio::runtime::Runtime::new().expect("runtime");
