@@ -685,6 +685,83 @@ async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
     .await
 }
 
+/// DescribeProblem on a real worker process: ZDT1's bounds ([0, 1]^30, Zitzler, Deb and Thiele
+/// 2000), raw names f1, f2 and default objectives; the WCC acceleration problem's bounds match
+/// what the coordinator builds from the same spec; a bad spec is INVALID_ARGUMENT naming the
+/// field, and a missing one names `problem`; the worker keeps serving.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn worker_describes_problems_and_refuses_bad_specs() {
+    bounded(async {
+        let w = start_worker(None, 1);
+        let ch = tonic::transport::Endpoint::from_shared(w.url())
+            .unwrap()
+            .connect()
+            .await
+            .expect("connect worker");
+        let mut c = pb::evaluator_client::EvaluatorClient::new(ch);
+        let bench = |name: &str| pb::DescribeProblemRequest {
+            problem: Some(pb::ProblemSpec {
+                kind: Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
+                    name: name.into(),
+                    dim: 0,
+                    n_obj: 0,
+                })),
+                bounds: None,
+            }),
+        };
+        let d = c
+            .describe_problem(bench("zdt1"))
+            .await
+            .expect("describe zdt1")
+            .into_inner();
+        assert_eq!(d.lower, vec![0.0; 30]);
+        assert_eq!(d.upper, vec![1.0; 30]);
+        assert_eq!(d.raw_names, vec!["f1", "f2"]);
+        assert_eq!(d.default_objectives, vec!["f1", "f2"]);
+
+        // The ascent problem: the same description as the coordinator's own build of the spec.
+        let spec = job(
+            "name = \"describe\"\nseed = 1\n[problem.ascent]\nphase = \"acceleration\"\n\
+             parameter_set = \"gamma-law\"\nnodes = 8\n[[archipelago.islands]]\n\
+             algorithm = \"nsga2\"\npopulation = 8\n[stop]\ngenerations = 1\n",
+        );
+        let info = ascent_problems::build_problem(&spec.problem).expect("build");
+        let d = c
+            .describe_problem(pb::DescribeProblemRequest {
+                problem: Some(spec.problem.to_pb()),
+            })
+            .await
+            .expect("describe ascent")
+            .into_inner();
+        assert_eq!(d.lower, info.bounds().lower);
+        assert_eq!(d.upper, info.bounds().upper);
+        assert_eq!(d.raw_names, info.raw_names());
+        assert_eq!(d.default_objectives, info.default_objectives());
+        assert_eq!(
+            d.lower.len(),
+            14,
+            "gamma-law with 8 nodes, as the stored individuals"
+        );
+
+        let st = c
+            .describe_problem(bench("zdt99"))
+            .await
+            .expect_err("unknown benchmark");
+        assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+        assert!(st.message().starts_with("problem.benchmark.name"), "{st:?}");
+        let st = c
+            .describe_problem(pb::DescribeProblemRequest { problem: None })
+            .await
+            .expect_err("missing problem");
+        assert_eq!(st.code(), Code::InvalidArgument, "{st:?}");
+        assert!(st.message().starts_with("problem"), "{st:?}");
+        c.describe_problem(bench("zdt2"))
+            .await
+            .expect("served after the refusals");
+    })
+    .await
+}
+
 /// Counts beyond 32 bits (issue #27 item 6): with uint32 fields, prost kept the low 32 bits of
 /// the varint, so `stop.generations` = 2^32 + 5 ran as a job of 5 generations. The request-side
 /// counts are uint64 now (the same varint on the wire); the coordinator sees the whole value and

@@ -452,6 +452,15 @@ impl pb::evaluator_server::Evaluator for Faulty {
             ..Default::default()
         }))
     }
+
+    async fn describe_problem(
+        &self,
+        _req: tonic::Request<pb::DescribeProblemRequest>,
+    ) -> Result<tonic::Response<pb::ProblemDescription>, tonic::Status> {
+        Err(tonic::Status::unimplemented(
+            "the faulty evaluator describes no problem",
+        ))
+    }
 }
 
 /// Bad input "a worker result with the wrong length, NaN, or a stale lease": a faulty

@@ -211,6 +211,24 @@ impl Evaluator for EvaluatorService {
             eval_time_s: dt,
         }))
     }
+
+    async fn describe_problem(
+        &self,
+        req: Request<pb::DescribeProblemRequest>,
+    ) -> Result<Response<pb::ProblemDescription>, Status> {
+        let problem = req
+            .into_inner()
+            .problem
+            .ok_or_else(|| Status::invalid_argument("problem: is missing"))?;
+        let p = self.problem(problem)?;
+        let b = p.bounds();
+        Ok(Response::new(pb::ProblemDescription {
+            lower: b.lower.clone(),
+            upper: b.upper.clone(),
+            raw_names: p.raw_names().to_vec(),
+            default_objectives: p.default_objectives(),
+        }))
+    }
 }
 
 /// How the worker reaches its coordinator.

@@ -27,12 +27,9 @@ Example (a coordinator on the default address with registered workers)::
 
 pygmo itself is not imported here (a UDP is a plain class); numpy is needed.
 
-What the bridge cannot get from the workers directly: the proto has no call that describes a
-problem, so the bounds of a problem without ``problem.bounds`` are read from the worker's
-answers to a few deliberately out-of-bounds vectors (the worker checks every vector against the
-bounds first and names the first violated variable with its bounds; see ``_probe``), and the
-default objectives of an ascent problem are the simulator's phase defaults (mirrored in
-``ASCENT_DEFAULT_OBJECTIVES``, checked against the coordinator by the tests).
+The problem's bounds, raw names and default objectives come from a worker's
+``DescribeProblem`` (the worker builds the problem as it does for ``EvaluateBatch``), so the
+bridge keeps no copy of the simulator's tables.
 """
 
 from __future__ import annotations
@@ -42,7 +39,6 @@ import math
 import os
 import queue
 import re
-import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -64,7 +60,6 @@ from .client import AscentClient, _read_token, make_channel
 from .jobspec import JobSpecError, _problem, _toml
 
 __all__ = [
-    "ASCENT_DEFAULT_OBJECTIVES",
     "FAILED_RAW_VALUE",
     "AscentBFE",
     "AscentProblem",
@@ -77,15 +72,6 @@ __all__ = [
     "compose",
     "parse_objective",
 ]
-
-#: The default objectives of an ascent problem without ``objectives`` in its table, by phase
-#: (shared/src/ascent.rs, ``phase_defaults``). Benchmarks default to all their raw objectives.
-ASCENT_DEFAULT_OBJECTIVES: dict[str, list[str]] = {
-    "take-off": ["f1", "f2", "f4", "f6"],
-    "acceleration": ["f1", "f2", "f4"],
-    "pull-up": ["f2", "f4", "f7"],
-    "mission": ["f2", "f4", "f7"],
-}
 
 #: Every raw value of a vector that could not be evaluated, as the coordinator fills it in
 #: (moo/src/archipelago.rs ``FAILED_RAW_VALUE``), with ``on_error="penalty"``.
@@ -427,6 +413,43 @@ class WorkerPool:
                 self._workers = self._discover()
             return list(self._workers)
 
+    # -- description -----------------------------------------------------------------------
+
+    def describe(self, problem: pb.ProblemSpec) -> pb.ProblemDescription:
+        """The worker's ``DescribeProblem`` of ``problem``: bounds (the spec's override when it
+        has one), raw names and default objectives. Tries the workers in turn until one
+        answers (a worker that is down or fails is skipped, after a fresh ``ListWorkers`` when
+        all have failed). Raises :class:`ProblemSpecError` when a worker refuses the spec
+        (``INVALID_ARGUMENT``, naming the field), :class:`WorkerError` when none answers or a
+        worker refuses the call for another reason (a worker older than ``DescribeProblem``:
+        ``UNIMPLEMENTED``)."""
+        req = pb.DescribeProblemRequest(problem=problem)
+        attempts: list[tuple[str, str, str]] = []
+        for refresh in (False, True):
+            if refresh and self._given is not None:
+                break
+            for w in self.workers(refresh=refresh):
+                if any(a[0] == w for a in attempts):
+                    continue
+                try:
+                    return self._stub(w).DescribeProblem(req, timeout=min(self.timeout_s, 60.0))
+                except grpc.RpcError as e:
+                    code, details = e.code(), e.details() or ""
+                    if code == grpc.StatusCode.INVALID_ARGUMENT:
+                        field_, _, msg = details.partition(": ")
+                        if not msg:
+                            field_, msg = "problem", details
+                        raise ProblemSpecError(field_, msg, worker=w) from None
+                    if code not in _RETRY_CODES:
+                        raise WorkerError(
+                            f"worker {w} refused DescribeProblem: {code.name}: {details}",
+                            [(w, code.name, details)],
+                        ) from None
+                    attempts.append((w, code.name, details))
+                    self._failed_at[w] = time.monotonic()
+        tried = "; ".join(f"{w} {c}: {d}" for w, c, d in attempts) or "no worker"
+        raise WorkerError(f"no worker could describe the problem ({tried})", attempts)
+
     # -- evaluation ------------------------------------------------------------------------
 
     def evaluate(
@@ -605,12 +628,6 @@ class WorkerPool:
 
 # -- the problem -----------------------------------------------------------------------------
 
-_OUT_OF_BOUNDS = re.compile(
-    r"^decision variable x\[(\d+)\] = (\S+) is outside its bounds \[(\S+), (\S+)\]$"
-)
-_WRONG_LENGTH = re.compile(r"^decision vector has length (\d+), expected (\d+)$")
-
-
 def _spec_and_objectives(problem: Any) -> tuple[pb.ProblemSpec, list[str] | None]:
     """A ``ProblemSpec`` from a ``ProblemSpec``, a ``[problem]`` table (dict), a whole job (a
     dict with ``problem``, or a TOML job file path); and the job's final-stage objectives, if
@@ -651,14 +668,14 @@ class AscentProblem:
 
     ``objectives``: objective expressions over the raw names (``["c_E+p_Emon",
     "p_q+p_qdot+p_na+p_nf+p_trim"]``); default: a benchmark's raw objectives ``f1..fm``, an
-    ascent problem's own (its ``objectives`` key, else the phase's, see
-    ``ASCENT_DEFAULT_OBJECTIVES``). ``constraints``: expressions that are inequality
+    ascent problem's own (its ``objectives`` key, else the phase's), as the worker's
+    ``DescribeProblem`` gives them. ``constraints``: expressions that are inequality
     constraints ``c(x) <= 0`` for pygmo (``get_nic``; e.g. ``["p_q", "p_qdot", "p_na"]``, the
     penalties are 0 when met); default none: Ascent states its constraints as penalty
     objectives.
 
     ``bounds``: ``(lower, upper)``, sent as ``problem.bounds`` (the worker checks them);
-    default the spec's ``problem.bounds``, else the problem's own, read from a worker.
+    default the spec's ``problem.bounds``, else the problem's own (``DescribeProblem``).
     ``on_error``: what a vector that a worker could not evaluate (a simulator failure) gives:
     ``"raise"`` (:class:`EvaluationError`, default) or ``"penalty"`` (every raw value
     ``FAILED_RAW_VALUE``, as the coordinator does).
@@ -696,13 +713,14 @@ class AscentProblem:
         self._spec = spec
         self._pool = pool
         self._on_error = on_error
-        self._names, lower, upper = self._probe()
-        self._lower = tuple(lower)
-        self._upper = tuple(upper)
+        d = pool.describe(spec)
+        self._names = tuple(d.raw_names)
+        self._lower = tuple(d.lower)
+        self._upper = tuple(d.upper)
         if objectives is None:
             objectives = job_objectives
         if objectives is None:
-            objectives = self._default_objectives()
+            objectives = list(d.default_objectives)
         if isinstance(objectives, str) or isinstance(constraints, str):
             raise TypeError("objectives and constraints are lists of expressions")
         self._objectives = tuple(objectives)
@@ -723,22 +741,6 @@ class AscentProblem:
         except ValueError as e:
             raise JobSpecError(field_, str(e)) from None
 
-    def _default_objectives(self) -> list[str]:
-        if self._spec.WhichOneof("kind") == "benchmark":
-            return list(self._names)
-        asc = self._spec.ascent
-        if asc.config_json:
-            cfg = json.loads(asc.config_json)
-            if isinstance(cfg, dict) and cfg.get("objectives") is not None:
-                return list(cfg["objectives"])
-        try:
-            return list(ASCENT_DEFAULT_OBJECTIVES[asc.phase])
-        except KeyError:  # the worker accepted the phase, so this table is behind
-            raise JobSpecError(
-                "objectives",
-                f"no default objectives known here for phase `{asc.phase}`; give objectives=[...]",
-            ) from None
-
     def _default_name(self) -> str:
         if self._spec.WhichOneof("kind") == "benchmark":
             b = self._spec.benchmark
@@ -746,80 +748,6 @@ class AscentProblem:
         a = self._spec.ascent
         ps = a.parameter_set or "alpha-phi"
         return f"Ascent {a.phase} {ps} ({len(self._lower)} variables)"
-
-    def _probe(self) -> tuple[tuple[str, ...], list[float], list[float]]:
-        """The raw names, and the bounds: the spec's ``problem.bounds`` if given, else read from
-        a worker. Every worker checks a vector first for its length, then variable by variable
-        for finiteness and bounds, and names the first violation with its bounds
-        (shared/src/problem.rs ``Bounds::check``: ``decision variable x[i] = v is outside its
-        bounds [lo, hi]``, numbers in Rust's shortest round-trip form, so they parse back
-        exactly). An empty vector gives the dimension; then a vector of huge values, made
-        in-bounds variable by variable as the answers name them, finds an in-bounds point
-        (usually in a few calls, one of them a real evaluation); and one batch of that point
-        with each still unknown variable made huge names the rest."""
-        pool, spec = self._pool, self._spec
-        r = pool.evaluate(spec, [[]], tag="pygmo/probe")
-        names = r.names
-        err = r.results[0].error or ""
-        m = _WRONG_LENGTH.match(err)
-        if not m or int(m.group(1)) != 0:
-            raise WorkerError(
-                f"cannot read the problem's dimension from the worker's answer to an empty "
-                f"vector ({err or 'it was evaluated'}); give bounds=(lower, upper)"
-            )
-        dim = int(m.group(2))
-        if spec.HasField("bounds"):
-            lower, upper = list(spec.bounds.lower), list(spec.bounds.upper)
-            if len(lower) != dim or len(upper) != dim:  # pragma: no cover - the worker checks
-                raise JobSpecError("problem.bounds", f"must have dimension {dim}")
-            return names, lower, upper
-        big = sys.float_info.max
-        lower: list[float | None] = [None] * dim  # type: ignore[no-redef]
-        upper: list[float | None] = [None] * dim  # type: ignore[no-redef]
-        x = [big] * dim
-        last = -1
-
-        def learn(err: str, expect: int | None = None) -> int | None:
-            m = _OUT_OF_BOUNDS.match(err)
-            if not m:
-                return None
-            i = int(m.group(1))
-            if (expect is not None and i != expect) or i >= dim:
-                raise WorkerError(f"unexpected bounds answer while reading the bounds: {err}")
-            lower[i], upper[i] = float(m.group(3)), float(m.group(4))
-            return i
-
-        for _ in range(dim + 1):
-            ev = pool.evaluate(spec, [x], tag="pygmo/probe").results[0]
-            i = learn(ev.error or "")
-            if i is None:
-                if ev.error and (_WRONG_LENGTH.match(ev.error) or "is not finite" in ev.error):
-                    raise WorkerError(f"unexpected answer while reading the bounds: {ev.error}")
-                break  # x is inside the bounds (evaluated, or failed past the bounds check)
-            if i <= last:
-                raise WorkerError(f"unexpected bounds answer while reading the bounds: {ev.error}")
-            last = i
-            mid = lower[i] / 2 + upper[i] / 2  # type: ignore[operator]
-            mid = min(max(mid, lower[i]), upper[i])  # type: ignore[type-var]
-            x[i] = mid
-            for k in range(i + 1, dim):
-                x[k] = mid  # a guess: neighbours often share bounds
-        else:  # pragma: no cover - each round learns a later variable
-            raise WorkerError("could not read the bounds from the worker")
-        unknown = [j for j in range(dim) if lower[j] is None]
-        if unknown:
-            batch = []
-            for j in unknown:
-                y = list(x)
-                y[j] = big
-                batch.append(y)
-            res = pool.evaluate(spec, batch, tag="pygmo/probe").results
-            for j, ev in zip(unknown, res):
-                if learn(ev.error or "", expect=j) is None:
-                    raise WorkerError(
-                        f"unexpected answer while reading the bounds of x[{j}]: {ev.error}"
-                    )
-        return names, lower, upper  # type: ignore[return-value]
 
     # -- pickling (pygmo copies and pickles problems) ----------------------------------------
 

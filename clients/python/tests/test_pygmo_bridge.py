@@ -13,7 +13,8 @@ References:
   raw vector and final-stage objectives as the coordinator composed them; the bridge's worker
   evaluation of the same x gives the same raw vector and objectives, exactly.
 * The coordinator's first progress event of a job without stages names the problem's default
-  objectives (for ASCENT_DEFAULT_OBJECTIVES).
+  objectives; they are the phase defaults of shared/src/ascent.rs (``phase_defaults``,
+  ``PHASE_DEFAULTS`` here) and what the worker's ``DescribeProblem`` gives the bridge.
 
 Randomness: numpy generators and pygmo seeds, all explicit.
 """
@@ -38,7 +39,6 @@ else:  # a developer's venv without the extra skips (CI installs it: .ci/extras)
 
 from ascent_client import AscentClient, JobSpecError, pb
 from ascent_client.pygmo_bridge import (
-    ASCENT_DEFAULT_OBJECTIVES,
     FAILED_RAW_VALUE,
     AscentBFE,
     AscentProblem,
@@ -47,6 +47,15 @@ from ascent_client.pygmo_bridge import (
     WorkerError,
     WorkerPool,
 )
+
+#: The default objectives of an ascent problem without ``objectives``, by phase
+#: (shared/src/ascent.rs, ``phase_defaults``).
+PHASE_DEFAULTS: dict[str, list[str]] = {
+    "take-off": ["f1", "f2", "f4", "f6"],
+    "acceleration": ["f1", "f2", "f4"],
+    "pull-up": ["f2", "f4", "f7"],
+    "mission": ["f2", "f4", "f7"],
+}
 
 POP = 32  # NSGA-II: a multiple of 4
 GENS = 40
@@ -389,7 +398,7 @@ def test_an_ascent_problem_agrees_with_the_coordinator(cluster):
 
 
 def test_ascent_bounds_are_the_phase_defaults(workers):
-    """The acceleration phase's alpha-phi bounds read from a worker: alpha in [0, 3.5] deg and
+    """The acceleration phase's alpha-phi bounds from a worker's DescribeProblem: alpha in [0, 3.5] deg and
     phi in [0.4, 1.0] (docs/jobs.md, shared/src/ascent.rs phase_defaults: section 7.1), on
     7 free nodes each, with the E-hat node positions in between; and a bounds override is
     used as given."""
@@ -400,7 +409,7 @@ def test_ascent_bounds_are_the_phase_defaults(workers):
     assert pairs[7:14] == [(0.0, math.radians(3.5))] * 7
     assert pairs[14:21] == [(0.4, 1.0)] * 7
     assert all(0.0 < a <= b == 1.0 for a, b in pairs[:7])
-    assert udp.objectives == tuple(ASCENT_DEFAULT_OBJECTIVES["acceleration"])
+    assert udp.objectives == tuple(PHASE_DEFAULTS["acceleration"])
     half = [a + 0.5 * (h - a) for a, h in zip(lo, hi)]
     narrow = AscentProblem(
         {"ascent": {"phase": "acceleration"}}, workers=workers, bounds=(lo, half)
@@ -417,10 +426,10 @@ def test_ascent_bounds_are_the_phase_defaults(workers):
 
 def test_default_ascent_objectives_match_the_coordinator(cluster):
     """For each phase, a job without stages: the coordinator's first progress event names
-    the problem's default objectives, which are ASCENT_DEFAULT_OBJECTIVES and what an
-    AscentProblem of that phase optimises."""
+    the problem's default objectives, which are the simulator's phase defaults and what an
+    AscentProblem of that phase optimises (from the worker's DescribeProblem)."""
     with AscentClient(cluster.coordinator.url) as c:
-        for phase, want in ASCENT_DEFAULT_OBJECTIVES.items():
+        for phase, want in PHASE_DEFAULTS.items():
             job = {
                 "seed": 1,
                 "problem": {"ascent": {"phase": phase}},

@@ -96,7 +96,7 @@ def test_worker_reflection_and_health(cluster, index):
     try:
         assert "ascent.v1.Evaluator" in set(db.get_services())
         ev = pool.FindServiceByName("ascent.v1.Evaluator")
-        assert [m.name for m in ev.methods] == ["EvaluateBatch"]
+        assert [m.name for m in ev.methods] == ["EvaluateBatch", "DescribeProblem"]
         health = call(
             channel, pool, "grpc.health.v1.Health/Check", {"service": "ascent.v1.Evaluator"}
         )

@@ -96,6 +96,24 @@ class ProblemSpec(_message.Message):
     bounds: Bounds
     def __init__(self, benchmark: _Optional[_Union[BenchmarkProblem, _Mapping]] = ..., ascent: _Optional[_Union[AscentProblem, _Mapping]] = ..., bounds: _Optional[_Union[Bounds, _Mapping]] = ...) -> None: ...
 
+class DescribeProblemRequest(_message.Message):
+    __slots__ = ("problem",)
+    PROBLEM_FIELD_NUMBER: _ClassVar[int]
+    problem: ProblemSpec
+    def __init__(self, problem: _Optional[_Union[ProblemSpec, _Mapping]] = ...) -> None: ...
+
+class ProblemDescription(_message.Message):
+    __slots__ = ("lower", "upper", "raw_names", "default_objectives")
+    LOWER_FIELD_NUMBER: _ClassVar[int]
+    UPPER_FIELD_NUMBER: _ClassVar[int]
+    RAW_NAMES_FIELD_NUMBER: _ClassVar[int]
+    DEFAULT_OBJECTIVES_FIELD_NUMBER: _ClassVar[int]
+    lower: _containers.RepeatedScalarFieldContainer[float]
+    upper: _containers.RepeatedScalarFieldContainer[float]
+    raw_names: _containers.RepeatedScalarFieldContainer[str]
+    default_objectives: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, lower: _Optional[_Iterable[float]] = ..., upper: _Optional[_Iterable[float]] = ..., raw_names: _Optional[_Iterable[str]] = ..., default_objectives: _Optional[_Iterable[str]] = ...) -> None: ...
+
 class EvaluateBatchRequest(_message.Message):
     __slots__ = ("problem", "xs", "tag")
     PROBLEM_FIELD_NUMBER: _ClassVar[int]

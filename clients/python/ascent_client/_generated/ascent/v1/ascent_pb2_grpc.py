@@ -43,6 +43,11 @@ class EvaluatorStub:
                 request_serializer=ascent_dot_v1_dot_ascent__pb2.EvaluateBatchRequest.SerializeToString,
                 response_deserializer=ascent_dot_v1_dot_ascent__pb2.EvaluateBatchResponse.FromString,
                 _registered_method=True)
+        self.DescribeProblem = channel.unary_unary(
+                '/ascent.v1.Evaluator/DescribeProblem',
+                request_serializer=ascent_dot_v1_dot_ascent__pb2.DescribeProblemRequest.SerializeToString,
+                response_deserializer=ascent_dot_v1_dot_ascent__pb2.ProblemDescription.FromString,
+                _registered_method=True)
 
 
 class EvaluatorServicer:
@@ -59,6 +64,15 @@ class EvaluatorServicer:
         context.set_details('Method not implemented!')
         raise NotImplementedError('Method not implemented!')
 
+    def DescribeProblem(self, request, context):
+        """What a problem is, without evaluating it: its bounds, raw names and default objectives
+        (for clients that drive their own optimiser, such as the Python client's pygmo bridge).
+        A spec the worker cannot build is INVALID_ARGUMENT with a message naming the field.
+        """
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
 
 def add_EvaluatorServicer_to_server(servicer, server):
     rpc_method_handlers = {
@@ -66,6 +80,11 @@ def add_EvaluatorServicer_to_server(servicer, server):
                     servicer.EvaluateBatch,
                     request_deserializer=ascent_dot_v1_dot_ascent__pb2.EvaluateBatchRequest.FromString,
                     response_serializer=ascent_dot_v1_dot_ascent__pb2.EvaluateBatchResponse.SerializeToString,
+            ),
+            'DescribeProblem': grpc.unary_unary_rpc_method_handler(
+                    servicer.DescribeProblem,
+                    request_deserializer=ascent_dot_v1_dot_ascent__pb2.DescribeProblemRequest.FromString,
+                    response_serializer=ascent_dot_v1_dot_ascent__pb2.ProblemDescription.SerializeToString,
             ),
     }
     generic_handler = grpc.method_handlers_generic_handler(
@@ -99,6 +118,33 @@ class Evaluator:
             '/ascent.v1.Evaluator/EvaluateBatch',
             ascent_dot_v1_dot_ascent__pb2.EvaluateBatchRequest.SerializeToString,
             ascent_dot_v1_dot_ascent__pb2.EvaluateBatchResponse.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)
+
+    @staticmethod
+    def DescribeProblem(request,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.unary_unary(
+            request,
+            target,
+            '/ascent.v1.Evaluator/DescribeProblem',
+            ascent_dot_v1_dot_ascent__pb2.DescribeProblemRequest.SerializeToString,
+            ascent_dot_v1_dot_ascent__pb2.ProblemDescription.FromString,
             options,
             channel_credentials,
             insecure,
