@@ -524,6 +524,10 @@ mod tests {
             worker_role("/ascent.v1.Evaluator/EvaluateBatch"),
             Role::Worker
         );
+        assert_eq!(
+            worker_role("/ascent.v1.Evaluator/DescribeProblem"),
+            Role::Worker
+        );
         assert_eq!(worker_role("/grpc.health.v1.Health/Check"), Role::Public);
         assert_eq!(
             worker_role("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo"),
