@@ -137,7 +137,10 @@ fn write_history_files(
     }
     let p2 = dir.join("migrations.csv");
     std::fs::write(&p2, m).with_context(|| format!("writing {}", p2.display()))?;
-    eprintln!("hypervolume history from the {source}");
+    // Said only for the fallback (a coordinator that does not fill the result's history).
+    if !source.starts_with("result") {
+        eprintln!("hypervolume history from the {source}");
+    }
     Ok(vec![p1, p2])
 }
 

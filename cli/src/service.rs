@@ -316,7 +316,9 @@ async fn wait_result(client: &mut CoordinatorClient<Channel>, id: &str) -> Resul
     }
 }
 
-fn print_result_summary(r: &pb::JobResult) {
+/// The result's summary line, its message (unless the watched progress already printed it:
+/// the last event carries the same message) and the verification.
+fn print_result_summary(r: &pb::JobResult, watched: bool) {
     eprintln!(
         "{}: {} after {} generations, {} evaluations, {:.2} s; hypervolume {:.6e} against {}; {} non-dominated individuals",
         r.job_id,
@@ -328,7 +330,7 @@ fn print_result_summary(r: &pb::JobResult) {
         fmt_vec(&r.reference_point),
         r.front.len()
     );
-    if !r.message.is_empty() {
+    if !r.message.is_empty() && !watched {
         eprintln!("{}", r.message);
     }
     print_verification_summary(r);
@@ -410,7 +412,7 @@ async fn submit_and_follow(
     if json {
         println!("{}", serde_json::to_string_pretty(&result_json(&r))?);
     } else {
-        print_result_summary(&r);
+        print_result_summary(&r, watch_it);
     }
     write_outputs(client, &r, outputs).await?;
     Ok(Some(r))
@@ -464,7 +466,7 @@ pub fn run_result(a: ResultArgs) -> Result<()> {
         if a.json {
             println!("{}", serde_json::to_string_pretty(&result_json(&r))?);
         } else {
-            print_result_summary(&r);
+            print_result_summary(&r, false);
         }
         let outputs = Outputs {
             out: a.out.as_deref(),
@@ -627,11 +629,13 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
     let cluster = LocalCluster::start("demo", Some(&run_dir), 2, a.worker_threads)?;
     let curl = cluster.url.clone();
     let out = a.out.clone();
+    let figures = a.out.join("figures");
     let r = runtime()?.block_on(async {
         let mut c = connect_with(&curl, None, None).await?;
         let outputs = Outputs {
             out: Some(&out),
-            ..Outputs::default()
+            plots: Some(&figures),
+            png: false,
         };
         tokio::select! {
             r = submit_and_follow(&mut c, &job, true, true, a.json, outputs) => r,
@@ -641,10 +645,110 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
     })?;
     drop(cluster);
     match r {
-        Some(r) if r.state == pb::JobState::Succeeded as i32 => Ok(()),
+        Some(r) if r.state == pb::JobState::Succeeded as i32 => {
+            if !a.json {
+                explain_demo(&r, &a.out, &figures);
+            }
+            Ok(())
+        }
         Some(r) => bail!("demo job ended {}: {}", state_name(r.state), r.message),
         None => bail!("demo job gave no result"),
     }
+}
+
+/// Words for the raw names that the demo's objectives are made of (thesis section 5.3).
+fn raw_name_words(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "c_E" => "distance from the target energy (0: reached)",
+        "p_Emon" => "energy not rising monotonically",
+        "c_fm" => "fuel used",
+        "c_Q" => "heat load",
+        "p_q" => "dynamic pressure above its limit",
+        "p_qdot" => "heat flux above its limit",
+        "p_na" => "load factor above its limit",
+        "p_nf" => "no-flight penalty (crash or stall)",
+        "p_trim" => "untrimmed flight (elevons cannot hold zero pitching moment)",
+        "p_gamma" => "final flight-path angle off its target",
+        _ => return None,
+    })
+}
+
+/// What the demo's numbers mean, for someone who knows optimisation but not this code
+/// (issue #29): the objectives, `feasible`, what to expect after a short run, the best
+/// individual's flight in words, and where the files and figures are.
+fn explain_demo(r: &pb::JobResult, out: &Path, figures: &Path) {
+    let feasible = r.front.iter().filter(|i| i.feasible).count();
+    eprintln!();
+    eprintln!("What the demo shows:");
+    for (k, o) in r.objectives.iter().enumerate() {
+        let words: Vec<String> = o
+            .split('+')
+            .map(|t| match raw_name_words(t.trim()) {
+                Some(w) => format!("{} = {w}", t.trim()),
+                None => t.trim().to_string(),
+            })
+            .collect();
+        eprintln!(
+            "  objective {} (minimised): {o}: {}",
+            k + 1,
+            words.join("; ")
+        );
+    }
+    eprintln!(
+        "  \"best [a, b]\" in the progress lines is the lowest value of each objective in the \
+         population (two different individuals); \"best individual\" is one point of the front: \
+         the lowest constraint objective, ties broken by the first."
+    );
+    eprintln!(
+        "  feasible: the target state reached within its tolerances with every path constraint \
+         (q, Qdot, n_a, trim) held throughout; {feasible} of the {} front individuals are.",
+        r.front.len()
+    );
+    if r.generations < 200 && feasible == 0 {
+        eprintln!(
+            "  After {} generations nothing is expected to be feasible: the thesis's runs take \
+             500 generations of 100 (`ascent demo --generations 500`, about 5-10 min on 2 \
+             cores), and even then the acceleration phase rarely holds every constraint \
+             (docs/results/v2/README.md).",
+            r.generations
+        );
+    }
+    match crate::export::best_flight(r) {
+        Ok(Some(b)) => {
+            let e = &b.flight.evaluation;
+            let raw = e.raw_objectives();
+            let c = &b.problem.config().constraints;
+            eprintln!(
+                "  the best individual's flight: stops at {} after {:.0} s, at {:.0} m/s and \
+                 {:.1} km, with {:.0} kg of fuel; peak q {:.1} kPa (limit {:.1}), peak Qdot \
+                 {:.2} MW/m^2 (limit {:.2}), peak n_a {:.2} g (limit {:.2})",
+                ascent_shared::ascent::describe_stop(&e.stop_reason),
+                raw.t_f_s,
+                raw.v_f_m_s,
+                raw.h_f_m / 1e3,
+                raw.fuel_kg,
+                raw.max_q_pa / 1e3,
+                c.q_max_pa / 1e3,
+                raw.max_qdot_w_m2 / 1e6,
+                c.qdot_max_w_m2 / 1e6,
+                raw.max_n_a_g,
+                c.n_a_max_g
+            );
+            for why in &e.infeasible_reasons {
+                eprintln!("    not feasible: {why}");
+            }
+        }
+        Ok(None) => {}
+        Err(e) => eprintln!("  (the best individual could not be re-flown: {e:#})"),
+    }
+    eprintln!(
+        "  files: {} (result.json, front.csv, populations, the best individual and its \
+         trajectory); figures: {} (the front, the hypervolume history, the best trajectory's \
+         h-V with the q and Qdot limits). `ascent plot hypervolume` and `ascent simulate --x \
+         FILE --plots DIR` draw more from these files.",
+        out.display(),
+        figures.display()
+    );
 }
 
 #[derive(Debug, Args)]

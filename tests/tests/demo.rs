@@ -41,6 +41,51 @@ fn demo_runs_end_to_end() {
     ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }
+    // The figures (issue #29): the front, the hypervolume history, the best trajectory's h-V.
+    for f in [
+        "objective-scatter.svg",
+        "hypervolume.svg",
+        "altitude-velocity.svg",
+    ] {
+        let p = out.join("figures").join(f);
+        let svg = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(svg.contains("<svg"), "{f} is no SVG");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Without --json the demo explains itself (issue #29): each objective's terms in words, what
+/// `feasible` means and that nothing is expected to be feasible after a few generations, the
+/// best individual's flight and why it is not feasible, where the files and figures are; the
+/// job's final message is printed once.
+#[test]
+fn demo_explains_what_it_prints() {
+    let out = temp_dir("demo-explain");
+    let o = Command::new(bin("ascent"))
+        .args(["demo", "--generations", "2", "--population", "24", "--out"])
+        .arg(&out)
+        .output()
+        .expect("run ascent demo");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "ascent demo failed: {stderr}");
+    for want in [
+        "What the demo shows:",
+        "objective 1 (minimised): c_E+p_Emon: c_E = distance from the target energy",
+        "p_trim = untrimmed flight",
+        "feasible: the target state reached within its tolerances",
+        "After 2 generations nothing is expected to be feasible",
+        "the best individual's flight: stops at",
+        "not feasible: acceleration:",
+        "figures: ",
+    ] {
+        assert!(stderr.contains(want), "missing `{want}` in:\n{stderr}");
+    }
+    assert_eq!(
+        stderr.matches("finished: 2 generations").count(),
+        1,
+        "the final message is printed once:\n{stderr}"
+    );
+    assert!(!stderr.contains("hypervolume history from"), "{stderr}");
     let _ = std::fs::remove_dir_all(&out);
 }
 
