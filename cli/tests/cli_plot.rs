@@ -11,7 +11,9 @@ fn ascent() -> Command {
 }
 
 fn dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ascent-cli-plot-{}-{test}", std::process::id()));
+    // Under the build's own temp dir (reused by every run), not the system's (issue #29).
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-plot-{test}"));
+    let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }

@@ -10,9 +10,15 @@ fn ascent() -> Command {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ascent-cli-test-{}", std::process::id()));
+    // Under the build's own temp dir (one per test binary, reused by every run), not the
+    // system's, where each run used to leave one (issue #29).
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-simulate");
     std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    // A file of an earlier run must not stand in for one this run fails to write.
+    let p = dir.join(name);
+    let _ = std::fs::remove_file(&p);
+    let _ = std::fs::remove_dir_all(&p);
+    p
 }
 
 /// US76 (NOAA/NASA/USAF 1976) at 0 m and 11,000 m geometric: T 288.15 / 216.77 K, p 101,325 /

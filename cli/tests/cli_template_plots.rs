@@ -10,9 +10,14 @@ fn ascent() -> Command {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ascent-cli-tp-{}", std::process::id()));
+    // Under the build's own temp dir (reused by every run), not the system's (issue #29).
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-template-plots");
     std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    // A file of an earlier run must not stand in for one this run fails to write.
+    let p = dir.join(name);
+    let _ = std::fs::remove_file(&p);
+    let _ = std::fs::remove_dir_all(&p);
+    p
 }
 
 #[test]

@@ -290,6 +290,18 @@ pub struct Cluster {
     pub run_dir: PathBuf,
 }
 
+/// Stops the processes, then removes the run directory (a test run used to leave a
+/// directory per cluster in the system temp dir, issue #29).
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        for w in &mut self.workers {
+            w.kill();
+        }
+        self.coordinator.kill();
+        let _ = std::fs::remove_dir_all(&self.run_dir);
+    }
+}
+
 /// Starts one worker (`--threads threads`) that registers with `coordinator` (if given).
 pub fn start_worker(coordinator: Option<&str>, threads: usize) -> Proc {
     let mut args = vec![

@@ -2,12 +2,13 @@
 //! binaries), runs the default job (the thesis standard acceleration problem, shortened) and
 //! writes the result files. Also `ascent submit --wait --json` against a running coordinator.
 
-use ascent_e2e::{bin, temp_dir, Cluster};
+use ascent_e2e::{bin, Cluster, TestDir};
 use std::process::Command;
 
 #[test]
 fn demo_runs_end_to_end() {
-    let out = temp_dir("demo");
+    let dir = TestDir::new("demo");
+    let out = dir.0.clone();
     let o = Command::new(bin("ascent"))
         .args([
             "demo",
@@ -60,7 +61,8 @@ fn demo_runs_end_to_end() {
 /// job's final message is printed once.
 #[test]
 fn demo_explains_what_it_prints() {
-    let out = temp_dir("demo-explain");
+    let dir = TestDir::new("demo-explain");
+    let out = dir.0.clone();
     let o = Command::new(bin("ascent"))
         .args(["demo", "--generations", "2", "--population", "24", "--out"])
         .arg(&out)
@@ -94,7 +96,8 @@ fn demo_explains_what_it_prints() {
 /// ZDT1 file of 7 generations, population 12; then the same file with `--generations 3`.
 #[test]
 fn demo_job_file_keeps_its_generations_unless_overridden() {
-    let out = temp_dir("demo-job");
+    let dir = TestDir::new("demo-job");
+    let out = dir.0.clone();
     let job = out.join("zdt1.toml");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(
@@ -206,7 +209,8 @@ fn stat_of(pid: u32) -> Option<(char, u32)> {
 #[test]
 fn sigterm_stops_reproduce_and_its_local_cluster() {
     use std::time::{Duration, Instant};
-    let out = temp_dir("sigterm");
+    let dir = TestDir::new("sigterm");
+    let out = dir.0.clone();
     let catalogue = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../examples/jobs/thesis/catalogue.toml"
