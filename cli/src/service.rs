@@ -387,7 +387,7 @@ async fn submit_and_follow(
     wait: bool,
     json: bool,
     outputs: Outputs<'_>,
-) -> Result<Option<pb::JobResult>> {
+) -> Result<Option<(pb::JobResult, Option<crate::export::BestFlight>)>> {
     let id = client
         .submit_job(pb::SubmitJobRequest {
             spec: Some(pb::JobSpec::from(job)),
@@ -414,8 +414,8 @@ async fn submit_and_follow(
     } else {
         print_result_summary(&r, watch_it);
     }
-    write_outputs(client, &r, outputs).await?;
-    Ok(Some(r))
+    let best = write_outputs(client, &r, outputs).await?;
+    Ok(Some((r, best)))
 }
 
 pub fn run_submit(a: SubmitArgs) -> Result<()> {
@@ -427,7 +427,9 @@ pub fn run_submit(a: SubmitArgs) -> Result<()> {
             plots: a.plots.as_deref(),
             png: a.png,
         };
-        let r = submit_and_follow(&mut c, &job, a.watch, a.wait, a.json, outputs).await?;
+        let r = submit_and_follow(&mut c, &job, a.watch, a.wait, a.json, outputs)
+            .await?
+            .map(|(r, _)| r);
         match r {
             Some(r) if r.state != pb::JobState::Succeeded as i32 => {
                 bail!(
@@ -473,18 +475,20 @@ pub fn run_result(a: ResultArgs) -> Result<()> {
             plots: a.plots.as_deref(),
             png: a.png,
         };
-        write_outputs(&mut c, &r, outputs).await
+        write_outputs(&mut c, &r, outputs).await.map(|_| ())
     })
 }
 
 /// Writes the result files (`--out`) and figures (`--plots`) of an ended job.
+/// Writes the result files and figures; returns the best individual's flight when it flew
+/// it (ascent jobs with files or figures to write), so that callers need not fly it again.
 async fn write_outputs(
     c: &mut CoordinatorClient<Channel>,
     r: &pb::JobResult,
     o: Outputs<'_>,
-) -> Result<()> {
+) -> Result<Option<crate::export::BestFlight>> {
     if o.out.is_none() && o.plots.is_none() {
-        return Ok(());
+        return Ok(None);
     }
     // The per-generation history comes with the result; the events (a WatchJob replay of
     // the ended job) are the fallback for coordinators that do not fill it.
@@ -529,7 +533,7 @@ async fn write_outputs(
             eprintln!("wrote {}", f.display());
         }
     }
-    Ok(())
+    Ok(best)
 }
 
 pub fn run_list(a: ListArgs) -> Result<()> {
@@ -645,13 +649,13 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
     })?;
     drop(cluster);
     match r {
-        Some(r) if r.state == pb::JobState::Succeeded as i32 => {
+        Some((r, best)) if r.state == pb::JobState::Succeeded as i32 => {
             if !a.json {
-                explain_demo(&r, &a.out, &figures);
+                explain_demo(&r, best.as_ref(), &a.out, &figures);
             }
             Ok(())
         }
-        Some(r) => bail!("demo job ended {}: {}", state_name(r.state), r.message),
+        Some((r, _)) => bail!("demo job ended {}: {}", state_name(r.state), r.message),
         None => bail!("demo job gave no result"),
     }
 }
@@ -676,7 +680,12 @@ fn raw_name_words(name: &str) -> Option<&'static str> {
 /// What the demo's numbers mean, for someone who knows optimisation but not this code
 /// (issue #29): the objectives, `feasible`, what to expect after a short run, the best
 /// individual's flight in words, and where the files and figures are.
-fn explain_demo(r: &pb::JobResult, out: &Path, figures: &Path) {
+fn explain_demo(
+    r: &pb::JobResult,
+    best: Option<&crate::export::BestFlight>,
+    out: &Path,
+    figures: &Path,
+) {
     let feasible = r.front.iter().filter(|i| i.feasible).count();
     eprintln!();
     eprintln!("What the demo shows:");
@@ -713,33 +722,29 @@ fn explain_demo(r: &pb::JobResult, out: &Path, figures: &Path) {
             r.generations
         );
     }
-    match crate::export::best_flight(r) {
-        Ok(Some(b)) => {
-            let e = &b.flight.evaluation;
-            let raw = e.raw_objectives();
-            let c = &b.problem.config().constraints;
-            eprintln!(
-                "  the best individual's flight: stops at {} after {:.0} s, at {:.0} m/s and \
+    if let Some(b) = best {
+        let e = &b.flight.evaluation;
+        let raw = e.raw_objectives();
+        let c = &b.problem.config().constraints;
+        eprintln!(
+            "  the best individual's flight: stops at {} after {:.0} s, at {:.0} m/s and \
                  {:.1} km, with {:.0} kg of fuel; peak q {:.1} kPa (limit {:.1}), peak Qdot \
                  {:.2} MW/m^2 (limit {:.2}), peak n_a {:.2} g (limit {:.2})",
-                ascent_shared::ascent::describe_stop(&e.stop_reason),
-                raw.t_f_s,
-                raw.v_f_m_s,
-                raw.h_f_m / 1e3,
-                raw.fuel_kg,
-                raw.max_q_pa / 1e3,
-                c.q_max_pa / 1e3,
-                raw.max_qdot_w_m2 / 1e6,
-                c.qdot_max_w_m2 / 1e6,
-                raw.max_n_a_g,
-                c.n_a_max_g
-            );
-            for why in &e.infeasible_reasons {
-                eprintln!("    not feasible: {why}");
-            }
+            ascent_shared::ascent::describe_stop(&e.stop_reason),
+            raw.t_f_s,
+            raw.v_f_m_s,
+            raw.h_f_m / 1e3,
+            raw.fuel_kg,
+            raw.max_q_pa / 1e3,
+            c.q_max_pa / 1e3,
+            raw.max_qdot_w_m2 / 1e6,
+            c.qdot_max_w_m2 / 1e6,
+            raw.max_n_a_g,
+            c.n_a_max_g
+        );
+        for why in &e.infeasible_reasons {
+            eprintln!("    not feasible: {why}");
         }
-        Ok(None) => {}
-        Err(e) => eprintln!("  (the best individual could not be re-flown: {e:#})"),
     }
     eprintln!(
         "  files: {} (result.json, front.csv, populations, the best individual and its \

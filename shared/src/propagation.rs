@@ -573,24 +573,11 @@ impl Simulator {
         }
 
         let t_end = initial.t_s + cfg.max_time_s.max(0.0);
-        let mut y = *initial;
-        let kin0 = Kinematics::of(&y);
-        let mut flags = Flags {
-            on_ground: false,
-            airborne: !stop.runway || kin0.alt_m > stop.liftoff_clearance_m,
-            gamma_armed: kin0.vel_m_s >= stop.gamma_check_arm_vel_m_s,
-        };
-        if stop.runway && kin0.alt_m <= 1e-6 {
-            y = project_to_runway(&y);
-            flags.on_ground = true;
-        }
-
         // Held controls before the first guidance step.
-        let cmd0 = guidance.initial_command();
-        if !cmd0.is_finite() {
-            return self.fail(traj, "initial guidance command is not finite".into());
-        }
-        let mut held = self.trim(&y, &cmd0);
+        let (mut y, mut flags, mut held) = match self.flight_start(initial, guidance, stop) {
+            Ok(v) => v,
+            Err(reason) => return self.fail(traj, reason),
+        };
         // The samples of the last two guidance steps, written in place (no copy of the 200-byte
         // sample per step): the current step's goes to `samples[cur]`, the previous one is
         // `samples[cur ^ 1]` once `have_last`.
@@ -1277,6 +1264,34 @@ impl Simulator {
         flags: &Flags,
     ) -> Option<f64> {
         event_value_kin(ev, &Kinematics::of(y), y.mass_kg, stop, flags)
+    }
+
+    /// The start of every flight (hold or continuous mode): the runway flags, the initial
+    /// state (projected onto the runway when it starts there) and the trim of the law's
+    /// initial command.
+    fn flight_start(
+        &self,
+        initial: &State,
+        guidance: &dyn Guidance,
+        stop: &StopConditions,
+    ) -> Result<(State, Flags, Held), String> {
+        let mut y = *initial;
+        let kin0 = Kinematics::of(&y);
+        let mut flags = Flags {
+            on_ground: false,
+            airborne: !stop.runway || kin0.alt_m > stop.liftoff_clearance_m,
+            gamma_armed: kin0.vel_m_s >= stop.gamma_check_arm_vel_m_s,
+        };
+        if stop.runway && kin0.alt_m <= 1e-6 {
+            y = project_to_runway(&y);
+            flags.on_ground = true;
+        }
+        let cmd0 = guidance.initial_command();
+        if !cmd0.is_finite() {
+            return Err("initial guidance command is not finite".into());
+        }
+        let held = self.trim(&y, &cmd0);
+        Ok((y, flags, held))
     }
 
     /// Fraction theta in (0, 1] of the step `h` from `y` at which event `ev` occurs

@@ -624,6 +624,28 @@ async fn service_keeps_serving_after_every_refusal() {
     .await
 }
 
+/// A client of the worker `w`'s Evaluator service.
+async fn evaluator(w: &ascent_e2e::Proc) -> pb::evaluator_client::EvaluatorClient<Channel> {
+    let ch = tonic::transport::Endpoint::from_shared(w.url())
+        .unwrap()
+        .connect()
+        .await
+        .expect("connect worker");
+    pb::evaluator_client::EvaluatorClient::new(ch)
+}
+
+/// The benchmark problem `name` (0: its conventional dimension and objective count).
+fn benchmark(name: &str, dim: u64, n_obj: u64) -> pb::ProblemSpec {
+    pb::ProblemSpec {
+        kind: Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
+            name: name.into(),
+            dim,
+            n_obj,
+        })),
+        bounds: None,
+    }
+}
+
 /// The worker applies a dimension cap of its own (issue #27 item 2: ZDT1 of dimension 10^8 made
 /// a worker take 2.35 GB, dimension 2^32 - 1 aborted it). A real worker process, called
 /// directly: absurd dimensions, objective counts and vector lengths get INVALID_ARGUMENT naming
@@ -632,20 +654,8 @@ async fn service_keeps_serving_after_every_refusal() {
 async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
     bounded(async {
         let w = start_worker(None, 1);
-        let ch = tonic::transport::Endpoint::from_shared(w.url())
-            .unwrap()
-            .connect()
-            .await
-            .expect("connect worker");
-        let mut c = pb::evaluator_client::EvaluatorClient::new(ch);
-        let zdt1 = |dim: u64, n_obj: u64| pb::ProblemSpec {
-            kind: Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
-                name: "zdt1".into(),
-                dim,
-                n_obj,
-            })),
-            bounds: None,
-        };
+        let mut c = evaluator(&w).await;
+        let zdt1 = |dim: u64, n_obj: u64| benchmark("zdt1", dim, n_obj);
         let req = |p: pb::ProblemSpec, n: usize| pb::EvaluateBatchRequest {
             problem: Some(p),
             xs: vec![pb::Vector {
@@ -693,21 +703,9 @@ async fn worker_refuses_absurd_dimensions_and_keeps_serving() {
 async fn worker_describes_problems_and_refuses_bad_specs() {
     bounded(async {
         let w = start_worker(None, 1);
-        let ch = tonic::transport::Endpoint::from_shared(w.url())
-            .unwrap()
-            .connect()
-            .await
-            .expect("connect worker");
-        let mut c = pb::evaluator_client::EvaluatorClient::new(ch);
+        let mut c = evaluator(&w).await;
         let bench = |name: &str| pb::DescribeProblemRequest {
-            problem: Some(pb::ProblemSpec {
-                kind: Some(pb::problem_spec::Kind::Benchmark(pb::BenchmarkProblem {
-                    name: name.into(),
-                    dim: 0,
-                    n_obj: 0,
-                })),
-                bounds: None,
-            }),
+            problem: Some(benchmark(name, 0, 0)),
         };
         let d = c
             .describe_problem(bench("zdt1"))

@@ -108,6 +108,14 @@ class ProblemSpecError(JobSpecError):
         self.worker = worker
 
 
+def _spec_error(details: str, worker: str) -> ProblemSpecError:
+    """A worker's INVALID_ARGUMENT message (``field: message``) as a :class:`ProblemSpecError`."""
+    field_, _, msg = details.partition(": ")
+    if not msg:
+        field_, msg = "problem", details
+    return ProblemSpecError(field_, msg, worker=worker)
+
+
 class WorkerError(RuntimeError):
     """No worker could evaluate a chunk (every one tried failed, or none is known), or a worker
     refused the call for a reason that another worker would share (a missing token, a message
@@ -436,10 +444,7 @@ class WorkerPool:
                 except grpc.RpcError as e:
                     code, details = e.code(), e.details() or ""
                     if code == grpc.StatusCode.INVALID_ARGUMENT:
-                        field_, _, msg = details.partition(": ")
-                        if not msg:
-                            field_, msg = "problem", details
-                        raise ProblemSpecError(field_, msg, worker=w) from None
+                        raise _spec_error(details, w) from None
                     if code not in _RETRY_CODES:
                         raise WorkerError(
                             f"worker {w} refused DescribeProblem: {code.name}: {details}",
@@ -552,10 +557,7 @@ class WorkerPool:
                 code, details = e.code(), e.details() or ""
                 if code == grpc.StatusCode.INVALID_ARGUMENT:
                     self._cancel(in_flight)
-                    field_, _, msg = details.partition(": ")
-                    if not msg:
-                        field_, msg = "problem", details
-                    raise ProblemSpecError(field_, msg, worker=w) from None
+                    raise _spec_error(details, w) from None
                 if code not in _RETRY_CODES:
                     self._cancel(in_flight)
                     raise WorkerError(

@@ -238,22 +238,7 @@ impl Simulator {
         nz: usize,
         h: f64,
     ) -> Result<(State, Flags, Held, Z), String> {
-        let mut y = *initial;
-        let kin0 = Kinematics::of(&y);
-        let mut flags = Flags {
-            on_ground: false,
-            airborne: !stop.runway || kin0.alt_m > stop.liftoff_clearance_m,
-            gamma_armed: kin0.vel_m_s >= stop.gamma_check_arm_vel_m_s,
-        };
-        if stop.runway && kin0.alt_m <= 1e-6 {
-            y = project_to_runway(&y);
-            flags.on_ground = true;
-        }
-        let cmd0 = guidance.initial_command();
-        if !cmd0.is_finite() {
-            return Err("initial guidance command is not finite".into());
-        }
-        let mut held = self.trim(&y, &cmd0);
+        let (y, flags, mut held) = self.flight_start(initial, guidance, stop)?;
         let mut z: Z = [0.0; MAX_CONTROLLER_STATES];
         let input_held = held;
         let input = self.input_at(&y, &mut held, &input_held, flags, stop, h, guidance, false);
