@@ -115,6 +115,34 @@ pub struct DispatchStats {
     pub quarantined: AtomicU64,
     /// Quarantined vectors (bit patterns) with their attempts and reason.
     remembered: Mutex<HashMap<Vec<u64>, (u32, String)>>,
+    /// Evaluation time the workers reported for accepted chunks (ns) and the vectors in them:
+    /// the job's mean cost of one evaluation, which sets the smallest chunk.
+    eval_ns: AtomicU64,
+    eval_vectors: AtomicU64,
+}
+
+/// A chunk holds at least this much estimated evaluation time (s) when the batch allows it
+/// ([`chunk_size`]): a chunk costs the coordinator and the network about as much as a few tens
+/// of microseconds of evaluation, so one-vector chunks of nearly free evaluations left workers
+/// waiting on the coordinator (docs/scale-out.md, the dispatch ceiling).
+pub const MIN_CHUNK_EVAL_S: f64 = 1e-3;
+
+/// Vectors per chunk for a batch of `n` over `workers` healthy workers: `fixed` if set (the
+/// coordinator's `--chunk-size`), otherwise about four chunks per worker (faster workers take
+/// more), but no chunk smaller than [`MIN_CHUNK_EVAL_S`] of evaluations at `eval_s` per vector
+/// (when known), even if that leaves some workers without a chunk: a batch with less work
+/// than that per worker is evaluated faster by fewer workers than by all of them.
+pub fn chunk_size(n: usize, workers: usize, fixed: Option<usize>, eval_s: Option<f64>) -> usize {
+    if let Some(c) = fixed {
+        return c.max(1);
+    }
+    let workers = workers.max(1);
+    let even = n.div_ceil(4 * workers);
+    let floor = match eval_s {
+        Some(t) if t > 0.0 => (MIN_CHUNK_EVAL_S / t).ceil().min(n as f64) as usize,
+        _ => 1,
+    };
+    even.max(floor).max(1)
 }
 
 fn bits(x: &[f64]) -> Vec<u64> {
@@ -122,6 +150,23 @@ fn bits(x: &[f64]) -> Vec<u64> {
 }
 
 impl DispatchStats {
+    /// Mean evaluation time per vector that the workers reported so far (s), if any.
+    pub fn mean_eval_s(&self) -> Option<f64> {
+        let n = self.eval_vectors.load(Relaxed);
+        (n > 0).then(|| self.eval_ns.load(Relaxed) as f64 * 1e-9 / n as f64)
+    }
+
+    /// Counts an accepted chunk of `n` vectors that took the worker `eval_time_s`.
+    fn add_eval_time(&self, n: usize, eval_time_s: f64) {
+        if eval_time_s.is_finite() && eval_time_s >= 0.0 && n > 0 {
+            self.eval_ns.fetch_add(
+                (eval_time_s * 1e9).min(u64::MAX as f64 / 4.0) as u64,
+                Relaxed,
+            );
+            self.eval_vectors.fetch_add(n as u64, Relaxed);
+        }
+    }
+
     pub fn to_pb(&self) -> pb::DispatchStats {
         pb::DispatchStats {
             chunks: self.chunks.load(Relaxed),
@@ -838,10 +883,8 @@ impl WorkerPool {
             if !planned {
                 let workers = self.healthy().len();
                 if workers > 0 {
-                    let size = opts
-                        .chunk_size
-                        .unwrap_or_else(|| todo.len().div_ceil(4 * workers))
-                        .max(1);
+                    let size =
+                        chunk_size(todo.len(), workers, opts.chunk_size, stats.mean_eval_s());
                     queue.extend(todo.chunks(size).map(|c| Chunk::new(c.to_vec())));
                     planned = true;
                 }
@@ -994,9 +1037,11 @@ impl WorkerPool {
         };
         let addr = act.addr;
         let len = act.chunk.idx.len();
+        let eval_time_s = a.result.as_ref().map_or(f64::NAN, |r| r.eval_time_s);
         let (failure, msg) = match a.result {
             Ok(resp) => match check_answer(resp, len, opts.n_raw) {
                 Ok(outcomes) => {
+                    stats.add_eval_time(len, eval_time_s);
                     self.accepted(&addr, len as u64);
                     for (&i, o) in act.chunk.idx.iter().zip(outcomes) {
                         out[i] = Some(o);
@@ -1077,6 +1122,27 @@ impl WorkerPool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The chunk rule: about four chunks per worker; with the mean evaluation time known, no
+    /// chunk below 1 ms of evaluations (at most the batch); `--chunk-size` wins. Figures by
+    /// hand: 256 vectors over 64 workers are chunks of ceil(256 / 256) = 1; at 1 us per vector
+    /// the floor is 1,000, so the batch is one chunk; at 25 us it is 40; at 3 ms per vector (an
+    /// ascent trajectory) it is 1 and the rule is unchanged.
+    #[test]
+    fn chunks_hold_a_millisecond_of_work_when_the_batch_allows() {
+        assert_eq!(chunk_size(256, 64, None, None), 1);
+        assert_eq!(chunk_size(256, 64, None, Some(1e-6)), 256);
+        assert_eq!(chunk_size(256, 64, None, Some(2.5e-5)), 40);
+        assert_eq!(chunk_size(256, 64, None, Some(3e-3)), 1);
+        assert_eq!(chunk_size(256, 2, None, None), 32);
+        assert_eq!(chunk_size(256, 2, None, Some(1e-6)), 256);
+        assert_eq!(chunk_size(256, 2, None, Some(1e-4)), 32);
+        assert_eq!(chunk_size(256, 2, None, Some(2.5e-5)), 40);
+        assert_eq!(chunk_size(256, 64, Some(16), Some(1e-6)), 16);
+        assert_eq!(chunk_size(3, 8, None, Some(1e-6)), 3);
+        assert_eq!(chunk_size(3, 8, None, None), 1);
+        assert_eq!(chunk_size(0, 8, None, Some(1e-6)), 1);
+    }
 
     fn chunk(idx: &[usize]) -> Chunk {
         Chunk::new(idx.to_vec())

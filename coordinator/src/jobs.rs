@@ -138,6 +138,10 @@ pub fn is_terminal(s: pb::JobState) -> bool {
 pub struct ManagerOptions {
     pub run_dir: PathBuf,
     pub dispatch: DispatchOptions,
+    /// Least wall time between two checkpoints of a sync-mode job (the first boundary is
+    /// always checkpointed; zero: every generation boundary). A resume after a crash starts
+    /// from the last one and redoes the generations since, with the same result.
+    pub checkpoint_interval: std::time::Duration,
     /// Caps applied when a job is submitted.
     pub limits: crate::limits::Limits,
 }
@@ -262,8 +266,19 @@ impl JobManager {
     ) {
         let pool = self.pool.clone();
         let dopts = self.opts.dispatch.clone();
+        let ck_interval = self.opts.checkpoint_interval;
         tokio::spawn(async move {
-            run_job(job, valid, pool, dopts, rundir, cancel_rx, start).await;
+            run_job(
+                job,
+                valid,
+                pool,
+                dopts,
+                ck_interval,
+                rundir,
+                cancel_rx,
+                start,
+            )
+            .await;
         });
     }
 
@@ -480,6 +495,7 @@ fn metrics(islands: &[IslandRun], reference: &[f64]) -> Metrics {
     let mut best = vec![f64::INFINITY; n_obj];
     let mut feasible = 0u32;
     let mut per = Vec::new();
+    let mut fronts = Vec::with_capacity(islands.len());
     for (i, isl) in islands.iter().enumerate() {
         let pop = isl.algo.population();
         let mut ib = vec![f64::INFINITY; n_obj];
@@ -492,7 +508,9 @@ fn metrics(islands: &[IslandRun], reference: &[f64]) -> Metrics {
                 feas += 1;
             }
         }
-        let front: Vec<Vec<f64>> = isl.algo.front().into_iter().map(|i| i.f).collect();
+        // The island's front, once: its hypervolume, its diversity and the union's part.
+        let island_front = isl.algo.front();
+        let front: Vec<Vec<f64>> = island_front.iter().map(|i| i.f.clone()).collect();
         for (b, v) in best.iter_mut().zip(&ib) {
             *b = b.min(*v);
         }
@@ -504,10 +522,11 @@ fn metrics(islands: &[IslandRun], reference: &[f64]) -> Metrics {
             best: ib,
             feasible: feas,
             population: pop.len() as u32,
-            diversity: isl.diversity(),
+            diversity: arch::diversity_of(&island_front),
         });
+        fronts.push(island_front);
     }
-    let front: Vec<Vec<f64>> = arch::islands_front(islands)
+    let front: Vec<Vec<f64>> = arch::union_of_fronts(fronts)
         .into_iter()
         .map(|(_, i)| i.f)
         .collect();
@@ -565,6 +584,12 @@ struct Loop {
     ck_time_s: f64,
     /// Checkpoints skipped because the previous write was still running.
     ck_skipped: u64,
+    /// Boundaries not checkpointed because the last checkpoint is younger than `ck_interval`.
+    ck_deferred: u64,
+    /// Least wall time between two checkpoints ([`ManagerOptions::checkpoint_interval`]).
+    ck_interval: std::time::Duration,
+    /// When the last checkpoint was taken.
+    ck_last: Option<Instant>,
     /// The checkpoint write in flight (a blocking task): its outcome, size and duration.
     ck_task: Option<tokio::task::JoinHandle<CheckpointWrite>>,
 }
@@ -778,14 +803,15 @@ impl Loop {
         true
     }
 
-    /// Checkpoints the boundary after generation `completed` (sync mode): the state is
-    /// serialised here, the file written by a blocking task (temporary file, fsync, rename,
+    /// Checkpoints the boundary after generation `completed` (sync mode): the state is copied
+    /// here, then serialised and written by a blocking task (temporary file, fsync, rename,
     /// directory fsync) while the next generation runs. While a write is still in flight the
     /// boundary is skipped (counted), so the loop never waits for the disk and at most one
     /// write is pending; a resume then starts from the last checkpoint written.
     /// The caller has checked ([`Loop::collect_checkpoint`]) that no write is in flight.
     fn checkpoint(&mut self, run: &Run, completed: u64) {
         let t0 = Instant::now();
+        self.ck_last = Some(t0);
         let ck = Checkpoint {
             format_version: ckpt::FORMAT_VERSION,
             spec_hash: self.spec_hash.clone(),
@@ -817,11 +843,13 @@ impl Loop {
                 .collect(),
             shrinks: self.shrinks.iter().map(ckpt::shrink_from_pb).collect(),
         };
-        let bytes = ck.to_bytes();
-        let serialise_s = t0.elapsed().as_secs_f64();
+        let copy_s = t0.elapsed().as_secs_f64();
         let rundir = self.rundir.clone();
         let id = self.job.id.clone();
         self.ck_task = Some(tokio::task::spawn_blocking(move || {
+            let t1 = Instant::now();
+            let bytes = ck.to_bytes();
+            let serialise_s = copy_s + t1.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let r = rundir.write_checkpoint(&bytes);
             let dt = t1.elapsed().as_secs_f64();
@@ -911,7 +939,7 @@ impl Loop {
         });
         self.event(pb::JobState::Running, 0, Some(&m), String::new());
         let mut reported = 0u64;
-        let mut raw_db = std::collections::HashMap::new();
+        let mut raw_db = arch::RawMap::default();
         let mut tasks: tokio::task::JoinSet<IslandBatch> = tokio::task::JoinSet::new();
         let launch = |tasks: &mut tokio::task::JoinSet<_>,
                       lp: &Loop,
@@ -1102,7 +1130,9 @@ impl Loop {
             if *self.cancel.borrow() {
                 return Stop::Cancelled;
             }
-            if self.collect_checkpoint(false).await {
+            if self.ck_last.is_some_and(|t| t.elapsed() < self.ck_interval) {
+                self.ck_deferred += 1;
+            } else if self.collect_checkpoint(false).await {
                 self.checkpoint(run, completed);
             } else {
                 self.ck_skipped += 1;
@@ -1411,11 +1441,13 @@ struct Chosen {
     feasible: bool,
 }
 
+#[allow(clippy::too_many_arguments)]
 async fn run_job(
     job: Arc<Job>,
     valid: ValidJob,
     pool: Arc<WorkerPool>,
     mut dopts: DispatchOptions,
+    ck_interval: std::time::Duration,
     rundir: RunDir,
     cancel: watch::Receiver<bool>,
     start: Start,
@@ -1466,6 +1498,9 @@ async fn run_job(
         ck_max_bytes: 0,
         ck_time_s: 0.0,
         ck_skipped: 0,
+        ck_deferred: 0,
+        ck_interval,
+        ck_last: None,
         ck_task: None,
     };
     let mut resumed = None;
@@ -1561,8 +1596,10 @@ async fn run_job(
     }
     if lp.ck_count > 0 {
         message = format!(
-            "{message}; {} checkpoints ({} skipped while a write was in flight), mean {:.1} kB, max {:.1} kB, mean {:.2} ms to serialise and write",
+            "{message}; {} checkpoints ({} boundaries within {} s of the last one, {} skipped while a write was in flight), mean {:.1} kB, max {:.1} kB, mean {:.2} ms to serialise and write",
             lp.ck_count,
+            lp.ck_deferred,
+            lp.ck_interval.as_secs_f64(),
             lp.ck_skipped,
             lp.ck_bytes as f64 / lp.ck_count as f64 / 1e3,
             lp.ck_max_bytes as f64 / 1e3,
@@ -1653,6 +1690,9 @@ mod tests {
             ck_max_bytes: 0,
             ck_time_s: 0.0,
             ck_skipped: 0,
+            ck_deferred: 0,
+            ck_interval: std::time::Duration::ZERO,
+            ck_last: None,
             ck_task: None,
         }
     }

@@ -29,6 +29,11 @@ struct Args {
     /// Vectors per chunk (default: ceil(batch / (4 x workers))).
     #[arg(long)]
     chunk_size: Option<usize>,
+    /// Least wall time between two checkpoints of a sync-mode job, s (0: at every generation
+    /// boundary). A restart resumes from the last checkpoint and redoes the generations since,
+    /// with the same result.
+    #[arg(long, default_value_t = 1.0, env = "ASCENT_CHECKPOINT_INTERVAL_S")]
+    checkpoint_interval_s: f64,
     /// Deadline of one chunk (s).
     #[arg(long, default_value_t = 120.0)]
     chunk_timeout_s: f64,
@@ -80,6 +85,12 @@ async fn main() -> anyhow::Result<()> {
             args.chunk_timeout_s
         );
     }
+    if !(args.checkpoint_interval_s.is_finite() && args.checkpoint_interval_s >= 0.0) {
+        anyhow::bail!(
+            "--checkpoint-interval-s must be >= 0, got {}",
+            args.checkpoint_interval_s
+        );
+    }
     let tokens = Tokens {
         client: auth::load_token(args.client_token_file.as_deref(), "ASCENT_CLIENT_TOKEN")?,
         worker: auth::load_token(args.worker_token_file.as_deref(), "ASCENT_WORKER_TOKEN")?,
@@ -120,6 +131,7 @@ async fn main() -> anyhow::Result<()> {
                 ..Default::default()
             },
             limits: args.limits.clone(),
+            checkpoint_interval: Duration::from_secs_f64(args.checkpoint_interval_s),
         },
     );
     // Jobs of an earlier run of this coordinator: unfinished ones resume from their checkpoints,

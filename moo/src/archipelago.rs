@@ -462,7 +462,7 @@ fn kill_emigrants(algo: &mut dyn Algorithm, gone: &[Individual]) -> Result<(), A
 pub fn migrate_island_async(
     migrator: &mut Migrator,
     islands: &mut [IslandRun],
-    raw_db: &mut HashMap<Vec<u64>, (Vec<f64>, bool)>,
+    raw_db: &mut RawMap,
     island: usize,
     generation: u64,
 ) -> Result<Vec<MigrationRecord>, String> {
@@ -494,7 +494,7 @@ pub fn migrate_island_async(
     }
     islands[island].prune();
     // Keep the database's raw vectors only for what the outboxes still hold.
-    let live: std::collections::HashSet<Vec<u64>> = migrator
+    let live: KeySet = migrator
         .outbox
         .iter()
         .flatten()
@@ -503,6 +503,17 @@ pub fn migrate_island_async(
     raw_db.retain(|k, _| live.contains(k));
     Ok(log)
 }
+
+/// The hasher of the raw-evaluation maps: foldhash with a fixed seed (fast on the
+/// decision-vector keys, which std's SipHash made a tenth of the coordinator's time; no
+/// result depends on the maps' order).
+pub type KeyHasher = foldhash::fast::FixedState;
+
+/// Raw evaluations by decision-vector key ([`key`]): raw vector and feasibility.
+pub type RawMap = HashMap<Vec<u64>, (Vec<f64>, bool), KeyHasher>;
+
+/// A set of decision-vector keys.
+pub type KeySet = std::collections::HashSet<Vec<u64>, KeyHasher>;
 
 /// Key of a decision vector in the raw-evaluation maps (its bits).
 pub fn key(x: &[f64]) -> Vec<u64> {
@@ -513,14 +524,14 @@ pub fn key(x: &[f64]) -> Vec<u64> {
 /// archive, for stage switches and results.
 pub struct IslandRun {
     pub algo: Box<dyn Algorithm>,
-    pub raw: HashMap<Vec<u64>, (Vec<f64>, bool)>,
+    pub raw: RawMap,
 }
 
 impl IslandRun {
     pub fn new(algo: Box<dyn Algorithm>) -> Self {
         Self {
             algo,
-            raw: HashMap::new(),
+            raw: RawMap::default(),
         }
     }
 
@@ -530,21 +541,27 @@ impl IslandRun {
 
     /// Keeps only the raw evaluations of the population and archive.
     pub fn prune(&mut self) {
-        let mut keep = HashMap::new();
-        for ind in self.algo.population().iter().chain(self.algo.archive()) {
-            let k = key(&ind.x);
-            if let Some(v) = self.raw.get(&k) {
-                keep.insert(k, v.clone());
-            }
-        }
-        self.raw = keep;
+        let live: KeySet = self
+            .algo
+            .population()
+            .iter()
+            .chain(self.algo.archive())
+            .map(|ind| key(&ind.x))
+            .collect();
+        self.raw.retain(|k, _| live.contains(k));
     }
 
     /// Mean crowding distance of the island's non-dominated set (0 if it has < 3 points).
     pub fn diversity(&self) -> f64 {
-        let f: Vec<Vec<f64>> = self.algo.front().into_iter().map(|i| i.f).collect();
-        algo::indicators::mean_crowding(&f).unwrap_or(0.0)
+        diversity_of(&self.algo.front())
     }
+}
+
+/// Mean crowding distance of a non-dominated set (0 if it has < 3 points):
+/// [`IslandRun::diversity`] of an island whose front is `front`.
+pub fn diversity_of(front: &[Individual]) -> f64 {
+    let f: Vec<Vec<f64>> = front.iter().map(|i| i.f.clone()).collect();
+    algo::indicators::mean_crowding(&f).unwrap_or(0.0)
 }
 
 /// Builds the islands of a validated job.
@@ -574,24 +591,24 @@ pub fn islands_front(islands: &[IslandRun]) -> Vec<(usize, Individual)> {
 /// The result front of a set of islands: the non-dominated members of the union of the
 /// islands' fronts (population ∪ archive), in island order.
 pub fn union_front(algos: &[&dyn Algorithm]) -> Vec<(usize, Individual)> {
-    let mut all: Vec<(usize, Individual)> = Vec::new();
-    for (i, a) in algos.iter().enumerate() {
-        for ind in a.front() {
-            all.push((i, ind));
-        }
+    let fronts: Vec<Vec<Individual>> = algos.iter().map(|a| a.front()).collect();
+    union_of_fronts(fronts)
+}
+
+/// [`union_front`] of the islands' fronts `fronts` (each [`Algorithm::front`]), in island
+/// order; of equal members the first.
+pub fn union_of_fronts(fronts: Vec<Vec<Individual>>) -> Vec<(usize, Individual)> {
+    let mut island = Vec::new();
+    let mut all = Vec::new();
+    for (i, f) in fronts.into_iter().enumerate() {
+        island.extend(std::iter::repeat_n(i, f.len()));
+        all.extend(f);
     }
-    let inds: Vec<Individual> = all.iter().map(|(_, x)| x.clone()).collect();
-    let nd = algo::pareto::non_dominated(&inds);
-    // Map back to islands, in order (first occurrence wins).
-    let mut out = Vec::with_capacity(nd.len());
-    let mut used = vec![false; all.len()];
-    for ind in nd {
-        if let Some(p) = (0..all.len()).find(|&k| !used[k] && all[k].1 == ind) {
-            used[p] = true;
-            out.push((all[p].0, ind));
-        }
-    }
-    out
+    let keep = algo::pareto::non_dominated_indices(&all);
+    let mut all: Vec<Option<Individual>> = all.into_iter().map(Some).collect();
+    keep.into_iter()
+        .map(|k| (island[k], all[k].take().expect("each index once")))
+        .collect()
 }
 /// Re-scores every island with `exprs` from the stored raw vectors (no re-evaluation).
 pub fn switch_stage(islands: &mut [IslandRun], exprs: &[ObjectiveExpr]) -> Result<(), String> {

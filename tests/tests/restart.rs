@@ -22,14 +22,28 @@ struct Setup {
     coordinator: Proc,
     workers: Vec<Proc>,
     run_dir: PathBuf,
+    /// The coordinator's `--checkpoint-interval-s`.
+    checkpoint_interval_s: f64,
 }
 
-fn spawn_coordinator(listen: &str, run_dir: &Path, workers: &[Proc]) -> Proc {
+/// Checkpoints at every generation boundary (`--checkpoint-interval-s 0`): most tests here
+/// kill or break the coordinator at a given generation and check what the checkpoints of the
+/// generations around it hold.
+const EVERY_BOUNDARY: f64 = 0.0;
+
+fn spawn_coordinator(
+    listen: &str,
+    run_dir: &Path,
+    workers: &[Proc],
+    checkpoint_interval_s: f64,
+) -> Proc {
     let mut args: Vec<String> = vec![
         "--listen".into(),
         listen.into(),
         "--run-dir".into(),
         run_dir.display().to_string(),
+        "--checkpoint-interval-s".into(),
+        checkpoint_interval_s.to_string(),
     ];
     for w in workers {
         args.push("--worker".into());
@@ -40,13 +54,19 @@ fn spawn_coordinator(listen: &str, run_dir: &Path, workers: &[Proc]) -> Proc {
 
 impl Setup {
     async fn start(n_workers: usize) -> Setup {
+        Setup::start_with(n_workers, EVERY_BOUNDARY).await
+    }
+
+    async fn start_with(n_workers: usize, checkpoint_interval_s: f64) -> Setup {
         let run_dir = temp_dir("restart");
         let workers: Vec<Proc> = (0..n_workers).map(|_| start_worker(None, 1)).collect();
-        let coordinator = spawn_coordinator("127.0.0.1:0", &run_dir, &workers);
+        let coordinator =
+            spawn_coordinator("127.0.0.1:0", &run_dir, &workers, checkpoint_interval_s);
         let s = Setup {
             coordinator,
             workers,
             run_dir,
+            checkpoint_interval_s,
         };
         s.wait_for_workers().await;
         s
@@ -87,7 +107,12 @@ impl Setup {
             }
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
-        self.coordinator = spawn_coordinator(&addr, &self.run_dir, &self.workers);
+        self.coordinator = spawn_coordinator(
+            &addr,
+            &self.run_dir,
+            &self.workers,
+            self.checkpoint_interval_s,
+        );
         assert_eq!(self.coordinator.addr, addr, "same address");
         self.wait_for_workers().await;
     }
@@ -305,7 +330,16 @@ fn ring3(generations: u32) -> JobSpec {
 /// is reported, a restart on the same address and run directory, and compares. Returns the
 /// resumed run's result.
 async fn kill_resume_compare(spec: JobSpec, kill_at: u32) -> pb::JobResult {
-    let mut s = Setup::start(2).await;
+    kill_resume_compare_with(spec, kill_at, EVERY_BOUNDARY).await
+}
+
+/// [`kill_resume_compare`] with the coordinator's `--checkpoint-interval-s`.
+async fn kill_resume_compare_with(
+    spec: JobSpec,
+    kill_at: u32,
+    checkpoint_interval_s: f64,
+) -> pb::JobResult {
+    let mut s = Setup::start_with(2, checkpoint_interval_s).await;
     let mut c = s.client().await;
     let (clean, _) = run_job(&mut c, &spec, |_| {}).await;
     assert_eq!(
@@ -439,6 +473,28 @@ async fn client_job_id_deduplicates_across_a_restart() {
     assert_eq!(r.state, pb::JobState::Succeeded as i32, "{}", r.message);
 }
 
+/// With the default checkpoint interval (1 s) a fast job checkpoints only some boundaries (the
+/// final message counts those within the interval); killed mid-run, it resumes from the last
+/// checkpoint written, redoes the generations since, and still ends bit for bit like the
+/// uninterrupted run.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn checkpoint_interval_spaces_checkpoints_and_resume_stays_bit_identical() {
+    let r = kill_resume_compare_with(ring3(120), 80, 1.0).await;
+    assert_ring3_shrink(&r);
+    let within = r
+        .message
+        .split("checkpoints (")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|n| n.parse::<u64>().ok())
+        .unwrap_or_else(|| panic!("no checkpoint count in {:?}", r.message));
+    assert!(
+        within > 0 && r.message.contains("within 1 s of the last one"),
+        "every boundary was checkpointed: {}",
+        r.message
+    );
+}
+
 /// Killed after the shrink (generation 40): the record comes back from the checkpoint.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killed_after_the_shrink_resumes_with_its_record() {
@@ -505,7 +561,7 @@ async fn checkpoint_of_another_format_version_is_refused() {
     let version = v["format_version"].as_u64().expect("format_version");
     v["format_version"] = serde_json::json!(version + 1);
     std::fs::write(&path, serde_json::to_vec(&v).expect("json")).expect("rewrite");
-    s.coordinator = spawn_coordinator(&addr, &s.run_dir, &s.workers);
+    s.coordinator = spawn_coordinator(&addr, &s.run_dir, &s.workers, s.checkpoint_interval_s);
     let mut c = s.client().await;
     let r = result(&mut c, &id).await;
     assert_eq!(r.state, pb::JobState::Failed as i32, "{}", r.message);

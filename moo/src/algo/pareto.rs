@@ -221,17 +221,40 @@ pub fn select_best_n(points: &[Vec<f64>], n: usize) -> Vec<usize> {
 
 /// Non-dominated members of a set, exact duplicates (same x and f) removed, in input order.
 pub fn non_dominated(set: &[Individual]) -> Vec<Individual> {
+    non_dominated_indices(set)
+        .into_iter()
+        .map(|i| set[i].clone())
+        .collect()
+}
+
+/// Indices of [`non_dominated`]'s members in `set`, increasing: of equal members (`==` on x
+/// and f) the first.
+pub fn non_dominated_indices(set: &[Individual]) -> Vec<usize> {
     if set.is_empty() {
         return Vec::new();
     }
     let f: Vec<Vec<f64>> = set.iter().map(|i| i.f.clone()).collect();
-    let mut out: Vec<Individual> = Vec::new();
-    for &i in &fast_non_dominated_sort(&f).fronts[0] {
-        if !out.contains(&set[i]) {
-            out.push(set[i].clone());
+    let mut first = fast_non_dominated_sort(&f).fronts.swap_remove(0);
+    first.sort_unstable();
+    // Duplicates by a hash of the values as `==` compares them (+0 and -0 alike); a member
+    // with a NaN equals nothing, itself included, so it is always kept.
+    let mut seen: std::collections::HashSet<Vec<u64>, foldhash::fast::FixedState> =
+        Default::default();
+    first.retain(|&i| {
+        let ind = &set[i];
+        if ind.x.iter().chain(&ind.f).any(|v| v.is_nan()) {
+            return true;
         }
-    }
-    out
+        let key: Vec<u64> = ind
+            .x
+            .iter()
+            .chain(&ind.f)
+            .map(|&v| if v == 0.0 { 0 } else { v.to_bits() })
+            .chain(std::iter::once(ind.x.len() as u64))
+            .collect();
+        seen.insert(key)
+    });
+    first
 }
 
 /// Objective vectors of the non-dominated members of `points` (duplicates removed), in input
@@ -252,6 +275,60 @@ pub fn non_dominated_points(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `non_dominated` keeps the definition it had with a linear search for duplicates (the
+    /// reference below): the first front in input order, of members equal under `==` (x and
+    /// f; +0 = -0, NaN equal to nothing) the first. On random sets with many duplicates, signed
+    /// zeros and NaNs, with 2 and 3 objectives.
+    #[test]
+    fn non_dominated_dedups_as_equality_does() {
+        fn reference(set: &[Individual]) -> Vec<Individual> {
+            let f: Vec<Vec<f64>> = set.iter().map(|i| i.f.clone()).collect();
+            let mut out: Vec<Individual> = Vec::new();
+            for &i in &fast_non_dominated_sort(&f).fronts[0] {
+                if !out.contains(&set[i]) {
+                    out.push(set[i].clone());
+                }
+            }
+            out
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |m: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % m
+        };
+        let values = [0.0, -0.0, 1.0, 2.0, 0.5];
+        for trial in 0..300 {
+            let n_obj = 2 + (trial % 2);
+            let n = 1 + next(40) as usize;
+            let set: Vec<Individual> = (0..n)
+                .map(|_| {
+                    let mut v = |k: usize| -> Vec<f64> {
+                        (0..k)
+                            .map(|_| match next(40) {
+                                0 => f64::NAN,
+                                r => values[r as usize % values.len()],
+                            })
+                            .collect()
+                    };
+                    Individual {
+                        x: v(2),
+                        f: v(n_obj),
+                    }
+                })
+                .collect();
+            let (got, want) = (non_dominated(&set), reference(&set));
+            assert_eq!(got.len(), want.len(), "trial {trial}");
+            for (g, w) in got.iter().zip(&want) {
+                let bits = |i: &Individual| -> Vec<u64> {
+                    i.x.iter().chain(&i.f).map(|v| v.to_bits()).collect()
+                };
+                assert_eq!(bits(g), bits(w), "trial {trial}");
+            }
+        }
+    }
 
     #[test]
     fn dominance_with_ties() {
