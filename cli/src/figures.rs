@@ -369,6 +369,19 @@ pub fn result_figures(
             ascent_plots::MAX_OBJECTIVES
         );
     }
+    written.push(hypervolume_figure(dir, r, events, fmt)?);
+    Ok(written)
+}
+
+/// Writes `hypervolume` of a job result into `dir` ([`hypervolume_series`]: from the result's
+/// history, else from `events`); returns the file. `ascent dashboard` draws a running job's
+/// with a result that only names its islands and the events received so far.
+pub fn hypervolume_figure(
+    dir: &Path,
+    r: &pb::JobResult,
+    events: &[pb::ProgressEvent],
+    fmt: Format,
+) -> Result<PathBuf> {
     let (series, migrations, source) = hypervolume_series(r, events);
     let reference: Vec<f64> = r
         .reference_point
@@ -376,7 +389,7 @@ pub fn result_figures(
         .copied()
         .filter(|v| v.is_finite())
         .collect();
-    let p = dir.join(format!("hypervolume.{ext}"));
+    let p = dir.join(format!("hypervolume.{}", fmt.extension()));
     ascent_plots::hypervolume_history(
         &p,
         &format!("Hypervolume: {} (from the {source})", r.job_id),
@@ -385,8 +398,7 @@ pub fn result_figures(
         &reference,
         fmt,
     )?;
-    written.push(p);
-    Ok(written)
+    Ok(p)
 }
 
 #[cfg(test)]

@@ -2,10 +2,13 @@
 //!
 //! Subcommands are grouped by module: `simulate` and `atmosphere` fly the simulator locally
 //! (module [`simulate`]); the service commands (`submit`, `watch`, `result`, `list`, `cancel`,
-//! `demo`) talk to a coordinator (module [`service`]).
+//! `demo`) talk to a coordinator (module [`service`]); `dashboard` serves a web view of a
+//! coordinator's jobs (module [`dashboard`]).
 
 use clap::{Parser, Subcommand};
 
+mod dashboard;
+mod dashboard_html;
 mod export;
 mod figures;
 mod local;
@@ -49,6 +52,8 @@ enum Command {
     Workers(service::ListArgs),
     /// Start a coordinator and two workers on loopback and run the default job.
     Demo(service::DemoArgs),
+    /// Serve a web view of the coordinator's jobs (figures, islands, migrations) on --listen.
+    Dashboard(dashboard::DashboardArgs),
     /// Job files: `ascent job template` prints an annotated job file.
     #[command(subcommand)]
     Job(JobCommand),
@@ -79,6 +84,7 @@ fn main() -> std::process::ExitCode {
         Command::Cancel(a) => service::run_cancel(a),
         Command::Workers(a) => service::run_workers(a),
         Command::Demo(a) => service::run_demo(a),
+        Command::Dashboard(a) => dashboard::run_dashboard(a),
         Command::Reproduce(a) => reproduce::run_reproduce(a),
         Command::Plot(c) => plot::run_plot(c),
         Command::BenchRpc(a) => service::run_bench_rpc(a),

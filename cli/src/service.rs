@@ -78,9 +78,19 @@ impl ClientAuth {
 
 impl Conn {
     /// Connects to the coordinator with this connection's token and TLS settings.
-    async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
+    pub(crate) async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
         let (token, tls) = self.auth.load()?;
         connect_with(&self.coordinator, token, tls).await
+    }
+
+    /// The coordinator URL as given.
+    pub(crate) fn url(&self) -> &str {
+        &self.coordinator
+    }
+
+    /// Loads the token and TLS files once, to report a bad one before connecting.
+    pub(crate) fn check(&self) -> Result<()> {
+        self.auth.load().map(|_| ())
     }
 }
 
@@ -195,7 +205,7 @@ pub struct DemoArgs {
     json: bool,
 }
 
-fn runtime() -> Result<tokio::runtime::Runtime> {
+pub(crate) fn runtime() -> Result<tokio::runtime::Runtime> {
     tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

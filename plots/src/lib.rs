@@ -12,7 +12,12 @@
 //!   themselves are [`boundary::q_boundary_alt_m`] and [`boundary::qdot_boundary_alt_m`];
 //! * [`time_histories`]: alpha, elevon, eps_T, phi, q, Qdot, n_a and mass against time;
 //! * [`controls_vs_energy`]: guidance controls against the normalised energy E_hat with their
-//!   nodes.
+//!   nodes;
+//! * [`archipelago_graph`]: the islands as nodes and the migration edges as arrows labelled
+//!   with the migrants offered and accepted.
+//!
+//! [`capture_svg`] keeps the figures drawn inside it in memory as SVG text instead of writing
+//! their files (pages that inline figures, such as `ascent dashboard`).
 //!
 //! Every figure has a title, axis labels with units and a legend naming every curve. The output
 //! format is chosen by [`Format`] (`Format::Auto` takes it from the file extension, `.svg` or
@@ -26,11 +31,12 @@
 //! non-positive limit) is a [`PlotError`]. The parent directory of the output file is created
 //! if missing.
 //!
-//! Must never: read global state other than the process-wide font registration (done once),
-//! draw outside the given file, or panic on any input.
+//! Must never: read global state other than the process-wide font registration (done once) and
+//! this thread's [`capture_svg`], draw outside the given file, or panic on any input.
 
 pub mod boundary;
 mod controls;
+mod graph;
 mod history;
 mod render;
 mod scatter;
@@ -38,7 +44,8 @@ mod trajectory;
 
 pub use controls::{controls_vs_energy, ControlCurve, NODES_LABEL};
 pub use history::hypervolume_history;
-pub use render::Format;
+pub use graph::{archipelago_graph, GraphEdge, MAX_LABELLED_EDGES};
+pub use render::{capture_svg, CapturedSvg, Format};
 pub use scatter::{objective_scatter, MAX_OBJECTIVES, UNION_LABEL};
 pub use trajectory::{altitude_velocity, time_histories};
 

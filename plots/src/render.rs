@@ -105,10 +105,80 @@ fn ensure_font() -> Result<(), PlotError> {
     }
 }
 
-/// Draws `fig` into `out` in format `fmt` (resolved against the extension).
+/// A figure drawn inside [`capture_svg`]: the path it would have been written to, and its SVG.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CapturedSvg {
+    pub path: PathBuf,
+    pub svg: String,
+}
+
+thread_local! {
+    /// `Some` while [`capture_svg`] runs on this thread: the figures drawn so far.
+    static CAPTURE: std::cell::RefCell<Option<Vec<CapturedSvg>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` with every figure that it draws on this thread kept in memory as SVG text instead
+/// of being written to its file (nothing is written, no directory is created); returns `f`'s
+/// value and the figures in the order drawn. For pages that inline their figures (`ascent
+/// dashboard`) while reusing the code that writes figure files. A figure whose format resolves
+/// to PNG is an error inside the capture ([`PlotError::InvalidParameter`] "format"). Captures
+/// nest (the inner one takes the figures it encloses) and a panic in `f` ends the capture.
+pub fn capture_svg<T>(f: impl FnOnce() -> T) -> (T, Vec<CapturedSvg>) {
+    /// Puts the enclosing capture back, also when `f` panics.
+    struct Restore(Option<Option<Vec<CapturedSvg>>>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            if let Some(prev) = self.0.take() {
+                CAPTURE.with(|c| *c.borrow_mut() = prev);
+            }
+        }
+    }
+    let mut restore = Restore(Some(CAPTURE.with(|c| c.replace(Some(Vec::new())))));
+    let value = f();
+    let prev = restore.0.take().unwrap_or_default();
+    let got = CAPTURE.with(|c| c.replace(prev)).unwrap_or_default();
+    (value, got)
+}
+
+/// Draws `fig` as SVG text and adds it to the running capture; `false` when none runs.
+fn captured<F: Figure>(out: &Path, fmt: Format, fig: &F) -> Result<bool, PlotError> {
+    if CAPTURE.with(|c| c.borrow().is_none()) {
+        return Ok(false);
+    }
+    if fmt != Format::Svg {
+        return Err(PlotError::InvalidParameter {
+            name: "format",
+            value: format!("{fmt:?} inside capture_svg (SVG only) for {}", out.display()),
+        });
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, fig.size()).into_drawing_area();
+        draw_root(&root, fig).map_err(|e| PlotError::Draw {
+            path: PathBuf::from(out),
+            message: e.0,
+        })?;
+    }
+    CAPTURE.with(|c| {
+        if let Some(v) = c.borrow_mut().as_mut() {
+            v.push(CapturedSvg {
+                path: out.to_path_buf(),
+                svg,
+            });
+        }
+    });
+    Ok(true)
+}
+
+/// Draws `fig` into `out` in format `fmt` (resolved against the extension), or into the
+/// running [`capture_svg`].
 pub(crate) fn render<F: Figure>(out: &Path, fmt: Format, fig: &F) -> Result<(), PlotError> {
     let fmt = fmt.resolve(out)?;
     ensure_font()?;
+    if captured(out, fmt, fig)? {
+        return Ok(());
+    }
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|source| PlotError::Io {
             path: parent.to_path_buf(),
