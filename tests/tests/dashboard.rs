@@ -179,7 +179,7 @@ async fn job_state(c: &mut CoordinatorClient<Channel>, id: &str) -> (u32, i32) {
     (s.generation, s.state)
 }
 
-/// A ring of two islands of 8 on the standard acceleration problem, stopped by wall time:
+/// A ring of two islands (8 and 10) on the standard acceleration problem, stopped by wall time:
 /// long enough to load its page twice while it runs, and then verified (it succeeds).
 const LIVE_JOB: &str = r#"
 name = "dashboard <live> & co"
@@ -193,7 +193,8 @@ algorithm = "nsga2"
 population = 8
 [[archipelago.islands]]
 algorithm = "moead"
-population = 8
+population = 10
+params = { neighbours = 5 }
 [archipelago]
 topology = "ring"
 migration = { interval = 3, migrants = 2 }
