@@ -135,15 +135,26 @@ fn http_get(addr: &str, path: &str) -> (u16, String) {
     (status, body.to_string())
 }
 
-/// The text of the element with `id` (up to its first child tag).
-fn text_of<'a>(dom: &'a str, id: &str) -> &'a str {
+/// The text of the table cell with `id`, tags left out.
+fn text_of(dom: &str, id: &str) -> String {
     let key = format!("id=\"{id}\">");
     let start = dom
         .find(&key)
         .unwrap_or_else(|| panic!("no element #{id} in {dom}"))
         + key.len();
     let rest = &dom[start..];
-    &rest[..rest.find('<').unwrap_or(rest.len())]
+    let cell = &rest[..rest.find("</td>").unwrap_or(rest.len())];
+    let mut text = String::new();
+    let mut in_tag = false;
+    for ch in cell.chars() {
+        match ch {
+            '<' => in_tag = true,
+            '>' => in_tag = false,
+            c if !in_tag => text.push(c),
+            _ => {}
+        }
+    }
+    text
 }
 
 /// The inline figure `<figure id="id">...</figure>` of the page.
