@@ -231,9 +231,7 @@ fn figure(out: &mut String, id: &str, caption: &str, svg: Result<String, String>
 
 /// Runs `draw` (code that writes figure files into a directory) with its figures captured as
 /// SVG text; the directory is the empty path, so nothing is created.
-fn captured<T>(
-    draw: impl FnOnce(&Path) -> anyhow::Result<T>,
-) -> Result<Vec<CapturedSvg>, String> {
+fn captured<T>(draw: impl FnOnce(&Path) -> anyhow::Result<T>) -> Result<Vec<CapturedSvg>, String> {
     let (r, svgs) = ascent_plots::capture_svg(|| draw(Path::new("")));
     r.map(|_| svgs).map_err(|e| format!("{e:#}"))
 }
@@ -364,7 +362,11 @@ fn summary_section(b: &mut String, v: &JobView) {
         .unwrap_or(0);
     let last = v.last.clone().unwrap_or_default();
     let (hv, reference, objectives) = match &v.result {
-        Some(r) => (r.hypervolume, r.reference_point.clone(), r.objectives.clone()),
+        Some(r) => (
+            r.hypervolume,
+            r.reference_point.clone(),
+            r.objectives.clone(),
+        ),
         None => (
             s.hypervolume,
             last.reference_point.clone(),
@@ -410,9 +412,11 @@ fn summary_section(b: &mut String, v: &JobView) {
 }
 
 fn islands_section(b: &mut String, rows: &[IslandRow], ended: bool) {
-    b.push_str("<h2>Islands</h2>\n<table id=\"islands\"><tr><th>island</th><th>algorithm</th>\
+    b.push_str(
+        "<h2>Islands</h2>\n<table id=\"islands\"><tr><th>island</th><th>algorithm</th>\
         <th>population</th><th>generation</th><th>hypervolume</th><th>feasible</th>\
-        <th>diversity</th><th>best per objective</th></tr>\n");
+        <th>diversity</th><th>best per objective</th></tr>\n",
+    );
     for (i, r) in rows.iter().enumerate() {
         let p = r.progress.clone().unwrap_or_default();
         let hv = match (ended, r.final_hv, &r.progress) {
@@ -434,8 +438,10 @@ fn islands_section(b: &mut String, rows: &[IslandRow], ended: bool) {
             nums(&p.best)
         );
     }
-    b.push_str("</table>\n<p>Hypervolume of each island's non-dominated set for the current \
-        stage's objectives (the figure above has its history).</p>\n");
+    b.push_str(
+        "</table>\n<p>Hypervolume of each island's non-dominated set for the current \
+        stage's objectives (the figure above has its history).</p>\n",
+    );
 }
 
 fn archipelago_section(
@@ -487,8 +493,14 @@ fn archipelago_section(
     let graph: Vec<GraphEdge> = edges.iter().map(|(e, _)| *e).collect();
     let title = format!("Archipelago: {}", v.summary.job_id);
     let svg = captured(|dir| {
-        ascent_plots::archipelago_graph(&dir.join("archipelago.svg"), &title, &labels, &graph, Format::Svg)
-            .map_err(anyhow::Error::from)
+        ascent_plots::archipelago_graph(
+            &dir.join("archipelago.svg"),
+            &title,
+            &labels,
+            &graph,
+            Format::Svg,
+        )
+        .map_err(anyhow::Error::from)
     })
     .map(|mut s| s.pop().map(|c| c.svg).unwrap_or_default());
     figure(
@@ -498,8 +510,10 @@ fn archipelago_section(
         svg,
     );
     if !edges.is_empty() {
-        b.push_str("<table id=\"edges\"><tr><th>source</th><th>destination</th>\
-            <th>migrations</th><th>offered</th><th>accepted</th></tr>\n");
+        b.push_str(
+            "<table id=\"edges\"><tr><th>source</th><th>destination</th>\
+            <th>migrations</th><th>offered</th><th>accepted</th></tr>\n",
+        );
         for (e, k) in &edges {
             let _ = writeln!(
                 b,

@@ -208,10 +208,7 @@ impl Figure for GraphFig<'_> {
             } else {
                 HPos::Center
             };
-            let at = (
-                p.0 + ux * (node_r + 10.0),
-                p.1 + uy * (node_r + 12.0),
-            );
+            let at = (p.0 + ux * (node_r + 10.0), p.1 + uy * (node_r + 12.0));
             body.draw(&Text::new(
                 label.clone(),
                 to_px(at),

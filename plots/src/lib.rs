@@ -43,8 +43,8 @@ mod scatter;
 mod trajectory;
 
 pub use controls::{controls_vs_energy, ControlCurve, NODES_LABEL};
-pub use history::hypervolume_history;
 pub use graph::{archipelago_graph, GraphEdge, MAX_LABELLED_EDGES};
+pub use history::hypervolume_history;
 pub use render::{capture_svg, CapturedSvg, Format};
 pub use scatter::{objective_scatter, MAX_OBJECTIVES, UNION_LABEL};
 pub use trajectory::{altitude_velocity, time_histories};

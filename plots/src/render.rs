@@ -149,7 +149,10 @@ fn captured<F: Figure>(out: &Path, fmt: Format, fig: &F) -> Result<bool, PlotErr
     if fmt != Format::Svg {
         return Err(PlotError::InvalidParameter {
             name: "format",
-            value: format!("{fmt:?} inside capture_svg (SVG only) for {}", out.display()),
+            value: format!(
+                "{fmt:?} inside capture_svg (SVG only) for {}",
+                out.display()
+            ),
         });
     }
     let mut svg = String::new();

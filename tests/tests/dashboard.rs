@@ -234,10 +234,7 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
         exe,
         profile: TestDir::new("chromium"),
     };
-    let artefacts = bin_dir()
-        .parent()
-        .expect("target dir")
-        .join("ci-artifacts");
+    let artefacts = bin_dir().parent().expect("target dir").join("ci-artifacts");
     std::fs::create_dir_all(&artefacts).expect("artefact dir");
 
     let cluster = Cluster::start(2, 1, &[]).await;
@@ -313,7 +310,10 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
     let second = browser.dom(&url);
     assert_eq!(text_of(&second, "state"), "running", "job ended too soon");
     let g2 = generation(&second);
-    assert!(g2 > g1, "generation did not advance between loads: {g1} then {g2}");
+    assert!(
+        g2 > g1,
+        "generation did not advance between loads: {g1} then {g2}"
+    );
     assert_ne!(
         figure(&second, "hypervolume-history"),
         hv1,
@@ -338,7 +338,10 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
             ![pb::JobState::Failed as i32, pb::JobState::Cancelled as i32].contains(&state),
             "the job ended {state}"
         );
-        assert!(t0.elapsed() < Duration::from_secs(90), "the job did not end");
+        assert!(
+            t0.elapsed() < Duration::from_secs(90),
+            "the job did not end"
+        );
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
     let done = browser.dom(&url);
@@ -354,7 +357,10 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
     ] {
         figure(&done, f);
     }
-    assert!(done.contains("class=\"verdict\""), "no verification verdict");
+    assert!(
+        done.contains("class=\"verdict\""),
+        "no verification verdict"
+    );
     browser.screenshot(&url, &artefacts.join("dashboard-ended.png"), 5200);
 
     // A dashboard whose coordinator is not there: a clear 503 page, and it keeps serving.
