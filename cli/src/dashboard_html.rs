@@ -654,16 +654,11 @@ fn verification_section(b: &mut String, r: &pb::JobResult) {
             esc(&v.verdict)
         );
         for re in &v.reflights {
-            let ch: Vec<String> = re
-                .changes
-                .iter()
-                .map(|c| format!("{:.3} %", 100.0 * c))
-                .collect();
             let _ = writeln!(
                 b,
                 "<tr><td></td><td colspan=\"5\">{}: {} (feasible {})</td></tr>",
                 esc(&re.name),
-                ch.join(", "),
+                crate::service::fmt_changes(&re.changes),
                 re.feasible
             );
         }

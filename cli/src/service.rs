@@ -367,19 +367,23 @@ pub(crate) fn print_verification_summary(r: &pb::JobResult) {
             v.role, v.nominal_feasible, v.verdict
         );
         for re in &v.reflights {
-            let ch: Vec<String> = re
-                .changes
-                .iter()
-                .map(|c| format!("{:.3} %", 100.0 * c))
-                .collect();
             eprintln!(
                 "    {:<16} {} (feasible {})",
                 re.name,
-                ch.join(", "),
+                fmt_changes(&re.changes),
                 re.feasible
             );
         }
     }
+}
+
+/// A re-flight's relative changes as percentages ("0.012 %, 1.300 %").
+pub(crate) fn fmt_changes(changes: &[f64]) -> String {
+    let ch: Vec<String> = changes
+        .iter()
+        .map(|c| format!("{:.3} %", 100.0 * c))
+        .collect();
+    ch.join(", ")
 }
 
 /// Where the result goes besides the terminal.

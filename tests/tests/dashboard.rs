@@ -7,14 +7,14 @@
 //! (hypervolume history, the archipelago graph with one arrow per edge of the ring); while the
 //! job runs the page reloads itself and its generation and hypervolume figure change between
 //! two loads; once the job has ended the page stops reloading and shows the front, the best
-//! individual's trajectory figures and its verification verdict; an unknown job id is a 404
-//! page naming the id, and a dashboard whose coordinator cannot be reached serves a 503 page
-//! saying so, again and again.
+//! individual's trajectory figures and its verification verdict. A second test, without a
+//! browser: the client token is sent, an unknown job id is a 404 page naming the id, and a
+//! dashboard whose coordinator cannot be reached serves a 503 page saying so, again and again.
 //!
 //! Without chromium the test fails when `CI` is set (`.ci/run` installs it) and otherwise
 //! prints a note and passes.
 
-use ascent_e2e::{bin_dir, job, Cluster, Proc, TestDir};
+use ascent_e2e::{bin_dir, job, strings, Cluster, Proc, TestDir};
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use std::io::{Read, Write};
@@ -229,6 +229,8 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
         );
         return;
     };
+    // Build (or find) the binaries first, so that the time reported is the test's own.
+    ascent_e2e::binaries();
     let t_start = Instant::now();
     let browser = Browser {
         exe,
@@ -239,18 +241,7 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
 
     let cluster = Cluster::start(2, 1, &[]).await;
     let curl = cluster.coordinator.url();
-    let dash = Proc::spawn(
-        "ascent",
-        &[
-            "dashboard".into(),
-            "--coordinator".into(),
-            curl.clone(),
-            "--listen".into(),
-            "127.0.0.1:0".into(),
-            "--refresh-s".into(),
-            "2".into(),
-        ],
-    );
+    let dash = dashboard(&curl, &["--refresh-s", "2"]);
     let base = format!("http://{}", dash.addr);
 
     let mut c = cluster.client().await;
@@ -320,13 +311,6 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
         "the hypervolume figure did not change"
     );
 
-    // Bad input: an unknown id is a 404 naming it (escaped); unknown pages are 404 too.
-    let (status, body) = http_get(&dash.addr, "/jobs/no-such-job%3Cb%3E");
-    assert_eq!(status, 404, "{body}");
-    assert!(body.contains("No job no-such-job&lt;b&gt;"), "{body}");
-    let (status, _) = http_get(&dash.addr, "/nowhere");
-    assert_eq!(status, 404);
-
     // The ended job: no reload, the front, the best flight's figures and its verification.
     let t0 = Instant::now();
     loop {
@@ -363,18 +347,64 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
     );
     browser.screenshot(&url, &artefacts.join("dashboard-ended.png"), 5200);
 
-    // A dashboard whose coordinator is not there: a clear 503 page, and it keeps serving.
-    let lost = Proc::spawn(
-        "ascent",
-        &[
-            "dashboard".into(),
-            "--coordinator".into(),
-            "http://127.0.0.1:1".into(),
-            "--listen".into(),
-            "127.0.0.1:0".into(),
-        ],
+    eprintln!(
+        "dashboard browser test: {:.1} s after the build",
+        t_start.elapsed().as_secs_f64()
     );
-    for path in ["/", "/jobs/x"] {
+}
+
+/// `ascent dashboard --coordinator URL --listen 127.0.0.1:0` with `extra` flags.
+fn dashboard(url: &str, extra: &[&str]) -> Proc {
+    let mut a = strings(&["dashboard", "--coordinator", url, "--listen", "127.0.0.1:0"]);
+    a.extend(strings(extra));
+    Proc::spawn_with("ascent", &a, &[], 1).0
+}
+
+/// No browser needed: the dashboard sends the client token as the other client commands do
+/// (with `--token-file` the list loads, without it the page says that the coordinator refused
+/// the request); an unknown job id is a 404 page naming the id (escaped), an unknown page a
+/// 404; a coordinator that cannot be reached gives a 503 page saying so, on every request.
+#[test]
+fn dashboard_tokens_and_error_pages() {
+    let dir = TestDir::new("dash-token");
+    let token = "client-token-dashboard-0123456789abcdef";
+    let token_file = dir.file_arg("client.token", &format!("{token}\n"));
+    let (co, _) = Proc::spawn_with(
+        "ascent-coordinator",
+        &strings(&["--listen", "127.0.0.1:0", "--run-dir", &dir.s("runs")]),
+        &[
+            ("ASCENT_CLIENT_TOKEN", token),
+            (
+                "ASCENT_WORKER_TOKEN",
+                "worker-token-dashboard-0123456789abcdef",
+            ),
+        ],
+        1,
+    );
+    let with = dashboard(&co.url(), &["--token-file", &token_file]);
+    let (status, body) = http_get(&with.addr, "/");
+    assert_eq!(status, 200, "{body}");
+    assert!(body.contains("0 jobs"), "{body}");
+    let (status, body) = http_get(&with.addr, "/jobs/no-such-job%3Cb%3E");
+    assert_eq!(status, 404, "{body}");
+    assert!(
+        body.contains("No job no-such-job&lt;b&gt; on the coordinator"),
+        "{body}"
+    );
+    let (status, _) = http_get(&with.addr, "/nowhere");
+    assert_eq!(status, 404);
+
+    let without = dashboard(&co.url(), &[]);
+    let (status, body) = http_get(&without.addr, "/");
+    assert_eq!(status, 502, "{body}");
+    assert!(
+        body.contains("The coordinator refused the request"),
+        "{body}"
+    );
+    assert!(body.contains("Unauthenticated"), "{body}");
+
+    let lost = dashboard("http://127.0.0.1:1", &[]);
+    for path in ["/", "/jobs/x", "/"] {
         let (status, body) = http_get(&lost.addr, path);
         assert_eq!(status, 503, "{body}");
         assert!(
@@ -382,10 +412,4 @@ async fn dashboard_in_headless_chromium_follows_a_live_job() {
             "{body}"
         );
     }
-    let lost_dom = browser.dom(&format!("http://{}/", lost.addr));
-    assert!(lost_dom.contains("Coordinator unreachable"));
-    eprintln!(
-        "dashboard browser test: {:.1} s after the build",
-        t_start.elapsed().as_secs_f64()
-    );
 }
