@@ -17,6 +17,7 @@ use anyhow::{Context, Result};
 use ascent_net::AuthChannel as Channel;
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
+use axum::extract::rejection::PathRejection;
 use axum::extract::{Path, State};
 use axum::http::{StatusCode, Uri};
 use axum::response::{Html, IntoResponse, Response};
@@ -44,6 +45,9 @@ pub struct DashboardArgs {
 /// Longest wait for the replay of a running job's past events (WatchJob) on one page load;
 /// the page then shows what arrived, and says so.
 const REPLAY_TIMEOUT: Duration = Duration::from_secs(3);
+
+/// Longest time a page may take to make (the coordinator's answers included).
+const PAGE_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// Pages of ended jobs kept (they no longer change; the best flight of an ascent job is flown
 /// once per page otherwise).
@@ -218,17 +222,33 @@ async fn replay(
 
 type Shared = Arc<Dash>;
 
-async fn index(State(d): State<Shared>) -> Response {
-    match d.index().await {
-        Ok(p) => Html(p.0).into_response(),
-        Err(f) => d.page(f),
+/// The page, or the error page; a coordinator that does not answer within [`PAGE_TIMEOUT`]
+/// (it accepted the connection but hangs) is an error page too.
+async fn respond(
+    d: &Dash,
+    made: impl std::future::Future<Output = Result<Page, Failure>>,
+) -> Response {
+    match tokio::time::timeout(PAGE_TIMEOUT, made).await {
+        Ok(Ok(p)) => Html(p.0).into_response(),
+        Ok(Err(f)) => d.page(f),
+        Err(_) => d.page(Failure::Unreachable(anyhow::anyhow!(
+            "no answer within {} s",
+            PAGE_TIMEOUT.as_secs()
+        ))),
     }
 }
 
-async fn job(State(d): State<Shared>, Path(id): Path<String>) -> Response {
-    match d.job(&id).await {
-        Ok(p) => Html(p.0).into_response(),
-        Err(f) => d.page(f),
+async fn index(State(d): State<Shared>) -> Response {
+    respond(&d, d.index()).await
+}
+
+async fn job(State(d): State<Shared>, id: Result<Path<String>, PathRejection>) -> Response {
+    match id {
+        Ok(Path(id)) => respond(&d, d.job(&id)).await,
+        Err(e) => {
+            let p = html::error_page("Bad job address", &e.body_text());
+            (StatusCode::BAD_REQUEST, Html(p.0)).into_response()
+        }
     }
 }
 
