@@ -1,7 +1,8 @@
 //! # ascent-plots
 //!
 //! Figures of Ascent optimisation runs and simulated trajectories, written as SVG (default) or
-//! PNG files. Every function here is a pure function of its arguments that writes one file:
+//! PNG files. Every figure function here is a pure function of its arguments that writes one
+//! file (kept in memory instead inside [`capture_svg`]):
 //!
 //! * [`objective_scatter`]: final populations in objective space, per island, with the union
 //!   front; all 2-D projections for three or more objectives (thesis figures 7.16-7.21);
