@@ -99,6 +99,7 @@ const STYLE: &str = "body{font-family:sans-serif;margin:1.5em;color:#222;max-wid
 table{border-collapse:collapse;margin:.5em 0 1em}td,th{border:1px solid #ccc;padding:.25em .6em;\
 text-align:left}th{background:#f0f0f0}td.n{text-align:right;font-variant-numeric:tabular-nums}\
 figure{margin:1em 0;border:1px solid #ddd;padding:.5em}figure svg{max-width:100%;height:auto}\
+#archipelago svg{max-width:720px}\
 figcaption{color:#555;font-size:.9em}.note{background:#fff7d6;border:1px solid #e6d27a;\
 padding:.5em}.error{background:#fde2e2;border:1px solid #e08a8a;padding:.5em}\
 .state-running,.state-queued,.state-waiting-for-workers{color:#1f6fb4}.state-succeeded{color:#2c8a2c}\
