@@ -179,7 +179,7 @@ impl Figure for GraphFig<'_> {
                 body.draw(&Text::new(
                     format!("{}/{}", e.offered, e.accepted),
                     to_px(at),
-                    text_style(12, &BLACK, HPos::Center),
+                    text_style(15, &BLACK, HPos::Center),
                 ))
                 .or_fail()?;
             }
@@ -190,7 +190,7 @@ impl Figure for GraphFig<'_> {
             body.draw(&Text::new(
                 i.to_string(),
                 to_px(*p),
-                text_style(14, &WHITE, HPos::Center),
+                text_style(16, &WHITE, HPos::Center),
             ))
             .or_fail()?;
             // The label outside the ring, on the node's side of the centre.
@@ -212,7 +212,7 @@ impl Figure for GraphFig<'_> {
             body.draw(&Text::new(
                 label.clone(),
                 to_px(at),
-                text_style(13, &BLACK, anchor),
+                text_style(16, &BLACK, anchor),
             ))
             .or_fail()?;
         }
