@@ -78,9 +78,19 @@ impl ClientAuth {
 
 impl Conn {
     /// Connects to the coordinator with this connection's token and TLS settings.
-    async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
+    pub(crate) async fn connect(&self) -> Result<CoordinatorClient<Channel>> {
         let (token, tls) = self.auth.load()?;
         connect_with(&self.coordinator, token, tls).await
+    }
+
+    /// The coordinator URL as given.
+    pub(crate) fn url(&self) -> &str {
+        &self.coordinator
+    }
+
+    /// Loads the token and TLS files once, to report a bad one before connecting.
+    pub(crate) fn check(&self) -> Result<()> {
+        self.auth.load().map(|_| ())
     }
 }
 
@@ -195,7 +205,7 @@ pub struct DemoArgs {
     json: bool,
 }
 
-fn runtime() -> Result<tokio::runtime::Runtime> {
+pub(crate) fn runtime() -> Result<tokio::runtime::Runtime> {
     tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -357,19 +367,23 @@ pub(crate) fn print_verification_summary(r: &pb::JobResult) {
             v.role, v.nominal_feasible, v.verdict
         );
         for re in &v.reflights {
-            let ch: Vec<String> = re
-                .changes
-                .iter()
-                .map(|c| format!("{:.3} %", 100.0 * c))
-                .collect();
             eprintln!(
                 "    {:<16} {} (feasible {})",
                 re.name,
-                ch.join(", "),
+                fmt_changes(&re.changes),
                 re.feasible
             );
         }
     }
+}
+
+/// A re-flight's relative changes as percentages ("0.012 %, 1.300 %").
+pub(crate) fn fmt_changes(changes: &[f64]) -> String {
+    let ch: Vec<String> = changes
+        .iter()
+        .map(|c| format!("{:.3} %", 100.0 * c))
+        .collect();
+    ch.join(", ")
 }
 
 /// Where the result goes besides the terminal.
