@@ -115,13 +115,18 @@ fn build_siblings_under_cargo() -> Result<()> {
     eprintln!(
         "demo: building ascent-coordinator and ascent-worker ({profile} profile) with cargo ..."
     );
-    let mut cmd = std::process::Command::new(cargo);
+    // The same packages as the end-to-end tests build (tests/src/lib.rs), in the shell's
+    // environment: the demo, `cargo build --release` and `cargo test --release` then share
+    // their artefacts instead of rebuilding each other's (issue #29).
+    let mut cmd = ascent_net::cargo::nested_build(cargo);
     cmd.current_dir(manifest_dir).args([
-        "build",
+        "--bins",
         "-p",
         "ascent-coordinator",
         "-p",
         "ascent-worker",
+        "-p",
+        "ascent-cli",
     ]);
     match profile.as_str() {
         "debug" => {}

@@ -9,10 +9,12 @@
 //! - [`serve`]: health, reflection and the serving loop ([`base_routes`], [`serve()`],
 //!   [`spawn_plain_health`]);
 //! - [`shutdown`]: [`shutdown_signal`] (SIGTERM/SIGINT);
-//! - [`address`]: address handling ([`normalise_address`]).
+//! - [`address`]: address handling ([`normalise_address`]);
+//! - [`cargo`]: nested `cargo build`s of the server binaries ([`cargo::nested_build`]).
 
 pub mod address;
 pub mod auth;
+pub mod cargo;
 pub mod channel;
 pub mod error;
 pub mod serve;

@@ -50,9 +50,8 @@ pub fn binaries() -> &'static Path {
             .to_string();
         let target = dir.parent().expect("target dir").to_path_buf();
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut cmd = Command::new(cargo);
+        let mut cmd = ascent_net::cargo::nested_build(cargo);
         cmd.args([
-            "build",
             "--bins",
             "-p",
             "ascent-coordinator",
@@ -64,29 +63,6 @@ pub fn binaries() -> &'static Path {
         .arg("--target-dir")
         .arg(&target)
         .current_dir(env!("CARGO_MANIFEST_DIR"));
-        // `cargo test` runs this process with the variables it sets for this package
-        // (CARGO_MANIFEST_DIR, CARGO_PKG_NAME, ...). Build scripts that track them (ring's
-        // does: `rerun-if-env-changed=CARGO_MANIFEST_DIR`, `CARGO_PKG_NAME`, `OUT_DIR`) would
-        // see other values than in the `cargo test` build and rerun, and every crate above them
-        // (rustls, tonic, the workspace) would be rebuilt, here and again by the next `cargo
-        // test`: minutes on two cores. The build gets the environment of the shell instead.
-        for (k, _) in std::env::vars_os() {
-            let k = k.to_string_lossy();
-            if k.starts_with("CARGO_PKG_")
-                || k.starts_with("CARGO_MANIFEST_")
-                || [
-                    "CARGO_CRATE_NAME",
-                    "CARGO_BIN_NAME",
-                    "CARGO_PRIMARY_PACKAGE",
-                    "CARGO_TARGET_TMPDIR",
-                    "CARGO_RUSTC_CURRENT_DIR",
-                    "OUT_DIR",
-                ]
-                .contains(&k.as_ref())
-            {
-                cmd.env_remove(k.as_ref());
-            }
-        }
         // Same optimisation settings as this test executable, so that the binaries and the
         // in-process reference runs compile the simulator identically (`cargo test` builds
         // tests with the `test` profile into target/debug, `--release` with `release`).
