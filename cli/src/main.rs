@@ -6,6 +6,9 @@
 
 use clap::{Parser, Subcommand};
 
+mod experiment;
+mod experiment_figure;
+mod experiment_report;
 mod export;
 mod figures;
 mod local;
@@ -19,6 +22,7 @@ mod report_shrink;
 mod reproduce;
 mod service;
 mod simulate;
+mod stats;
 mod template;
 
 /// Ascent: island-model multi-objective optimisation of space-plane ascent trajectories.
@@ -54,6 +58,9 @@ enum Command {
     Job(JobCommand),
     /// Run the thesis's experiments of the job catalogue and write DIR/REPORT.md (resumable).
     Reproduce(reproduce::ReproduceArgs),
+    /// Run a policy experiment stated in one file (variants x seeds at one budget) and write
+    /// EXPERIMENT.md with rank tests against the baseline (resumable).
+    Experiment(experiment::ExperimentArgs),
     /// Figures from stored files: `ascent plot hypervolume` draws hypervolume histories.
     #[command(subcommand)]
     Plot(plot::PlotCommand),
@@ -80,6 +87,7 @@ fn main() -> std::process::ExitCode {
         Command::Workers(a) => service::run_workers(a),
         Command::Demo(a) => service::run_demo(a),
         Command::Reproduce(a) => reproduce::run_reproduce(a),
+        Command::Experiment(a) => experiment::run_experiment(a),
         Command::Plot(c) => plot::run_plot(c),
         Command::BenchRpc(a) => service::run_bench_rpc(a),
         Command::Job(JobCommand::Template(a)) => template::run_template(a),

@@ -1807,6 +1807,10 @@ mod tests {
             coordinator: "local".into(),
             shared_from: None,
             shrinks: vec![],
+            evaluation_history: vec![],
+            final_stage_from: None,
+            island_diversity: vec![],
+            migration_edges: vec![],
         }
     }
 

@@ -541,6 +541,67 @@ pub struct StoredRun {
     /// stored before results carried it).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub verification: Vec<StoredVerification>,
+    /// Evaluations made when each generation's hypervolume sample was taken (generation,
+    /// evaluations), from the job's progress events (empty for runs stored before the field
+    /// existed; a generation whose event was not received is missing).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub evaluation_history: Vec<(u32, u64)>,
+    /// The first generation of [`StoredRun::hypervolume_history`] measured against the final
+    /// stage's objectives and reference point (None for runs stored before the field existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_stage_from: Option<u32>,
+    /// Final diversity of each island (`IslandPopulation.diversity`: mean crowding distance of
+    /// its non-dominated set), by island index.
+    #[serde(default, skip_serializing_if = "Vec::is_empty", with = "nanvec")]
+    pub island_diversity: Vec<f64>,
+    /// The job's migrations summed per edge (`JobResult.migrations`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub migration_edges: Vec<StoredMigrationEdge>,
+}
+
+/// The migrations of a stored run along one edge: how many barriers moved migrants along it,
+/// and the migrants offered and accepted by the destination's replacement policy in total.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StoredMigrationEdge {
+    pub source: u32,
+    pub destination: u32,
+    pub migrations: u32,
+    pub offered: u64,
+    pub accepted: u64,
+}
+
+/// Sums `JobResult.migrations` per edge, in (source, destination) order.
+pub fn migration_edges(records: &[pb::MigrationRecord]) -> Vec<StoredMigrationEdge> {
+    let mut m: std::collections::BTreeMap<(u32, u32), StoredMigrationEdge> = Default::default();
+    for r in records {
+        let e = m
+            .entry((r.source, r.destination))
+            .or_insert(StoredMigrationEdge {
+                source: r.source,
+                destination: r.destination,
+                migrations: 0,
+                offered: 0,
+                accepted: 0,
+            });
+        e.migrations += 1;
+        e.offered += u64::from(r.count);
+        e.accepted += u64::from(r.accepted);
+    }
+    m.into_values().collect()
+}
+
+/// The (generation, evaluations) of each generation's hypervolume sample, from progress
+/// events: the first event of a generation that carries island metrics (the job's "started"
+/// event at generation 0 has none and no evaluations yet).
+pub fn evaluation_history(events: &[(u32, u64)]) -> Vec<(u32, u64)> {
+    let mut out: Vec<(u32, u64)> = Vec::new();
+    for &(g, e) in events {
+        if out.iter().all(|&(h, _)| h != g) {
+            out.push((g, e));
+        }
+    }
+    out.sort_unstable();
+    out
 }
 
 /// A verified individual of a stored run (the job result's `verification`).
@@ -691,6 +752,29 @@ impl StoredRun {
             coordinator: String::new(),
             shared_from: None,
             shrinks,
+            evaluation_history: Vec::new(),
+            final_stage_from: r
+                .hypervolume_history
+                .iter()
+                .map(|h| h.stage)
+                .max()
+                .and_then(|last| {
+                    r.hypervolume_history
+                        .iter()
+                        .filter(|h| h.stage == last)
+                        .map(|h| h.generation)
+                        .min()
+                }),
+            island_diversity: {
+                let mut d = vec![f64::NAN; r.populations.len()];
+                for p in &r.populations {
+                    if let Some(v) = d.get_mut(p.island as usize) {
+                        *v = p.diversity;
+                    }
+                }
+                d
+            },
+            migration_edges: migration_edges(&r.migrations),
             verification: r
                 .verification
                 .iter()
@@ -833,6 +917,105 @@ pub fn plan_for(out: &Path, job: &PlannedJob) -> Result<Plan> {
     })
 }
 
+impl Plan {
+    /// In words, for the dry-run listing.
+    pub fn describe(&self) -> String {
+        match self {
+            Plan::Reuse => "stored, reused".into(),
+            Plan::New => "to run (nothing stored)".into(),
+            Plan::Changed { stored_hash } => format!(
+                "to run (the stored run is of another spec, {})",
+                &stored_hash[..stored_hash.len().min(12)]
+            ),
+            Plan::Retry { state } => format!("to run again (the stored run {state})"),
+            Plan::Share { from } => format!("stored from {from}'s run (the same computation)"),
+            Plan::Stale { fitness_version } => {
+                format!("to run again (stored with fitness version {fitness_version})")
+            }
+            Plan::StaleContinuous { revision } => {
+                format!("to run again (stored with continuous revision {revision})")
+            }
+        }
+    }
+}
+
+/// The planned jobs split by [`plan_runs`].
+pub struct RunPlan<'a> {
+    /// Jobs to run, in planned order.
+    pub to_run: Vec<&'a PlannedJob>,
+    /// Jobs whose stored run is reused.
+    pub reused: usize,
+    /// Jobs stored (or to be stored) as a copy of another job's run of the same computation.
+    pub shared: usize,
+}
+
+/// Decides for every planned job whether it runs ([`plan_for`], then [`find_shared`] among the
+/// runs stored under `out`). With `list`, prints one line per job (variant or case, seed,
+/// generations and budget, spec hash, decision); with `store_shares`, stores the copies of
+/// shared runs.
+pub fn plan_runs<'a>(
+    out: &Path,
+    planned: &'a [PlannedJob],
+    list: bool,
+    store_shares: bool,
+) -> Result<RunPlan<'a>> {
+    let mut plan = RunPlan {
+        to_run: Vec::new(),
+        reused: 0,
+        shared: 0,
+    };
+    let stored = if planned.is_empty() {
+        Vec::new()
+    } else {
+        load_all_stored(out)
+    };
+    let width = planned
+        .iter()
+        .map(|j| j.case.len())
+        .max()
+        .unwrap_or(0)
+        .max(14);
+    for j in planned {
+        let mut p = plan_for(out, j)?;
+        if p != Plan::Reuse {
+            if let Some(src) = find_shared(&stored, j) {
+                p = Plan::Share {
+                    from: src.case.clone(),
+                };
+            }
+        }
+        if list {
+            let budget = match j.spec.stop.max_evaluations {
+                0 => String::new(),
+                e => format!(", budget {e} evaluations"),
+            };
+            eprintln!(
+                "{:<width$} seed {:>10}: {:>4} generations{budget}, spec {} -> {}",
+                j.case,
+                j.seed,
+                j.spec.stop.generations,
+                j.hash,
+                p.describe()
+            );
+        }
+        match p {
+            Plan::Reuse => plan.reused += 1,
+            Plan::Share { from } => {
+                if store_shares {
+                    store_shared(out, &stored, j)?;
+                    eprintln!(
+                        "{} seed {}: the same computation as {from}, its run stored as shared",
+                        j.case, j.seed
+                    );
+                }
+                plan.shared += 1;
+            }
+            _ => plan.to_run.push(j),
+        }
+    }
+    Ok(plan)
+}
+
 /// A succeeded stored run of another case that is the same computation as `job` (same seed,
 /// same [`spec::compute_hash`]), searched in `stored`.
 pub fn find_shared<'a>(stored: &'a [StoredRun], job: &PlannedJob) -> Option<&'a StoredRun> {
@@ -945,32 +1128,45 @@ impl RunProgress {
 
     fn start_job(&mut self, k: usize, job: &PlannedJob) {
         self.last_tenth = 0;
-        let gens = u64::from(job.spec.stop.generations);
+        let (total, unit) = progress_total(&job.spec);
         if let Some(m) = &self.multi {
-            let b = m.add(ProgressBar::new(gens));
+            let b = m.add(ProgressBar::new(total));
             b.set_style(
-                ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg}")
-                    .unwrap_or_else(|_| ProgressStyle::default_bar())
-                    .progress_chars("=> "),
+                ProgressStyle::with_template(&format!(
+                    "{{prefix}} [{{bar:30}}] {unit} {{pos}}/{{len}} {{msg}}"
+                ))
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
             );
             b.set_prefix(format!("{} seed {}", job.case, job.seed));
             self.job = Some(b);
         } else {
             eprintln!(
-                "[{}/{}] {} seed {}: {} generations, submitting",
+                "[{}/{}] {} seed {}: {} {}, submitting",
                 k + 1,
                 self.total_jobs,
                 job.case,
                 job.seed,
-                gens
+                total,
+                if unit == "gen" {
+                    "generations"
+                } else {
+                    "evaluations (budget)"
+                }
             );
         }
     }
 
     fn event(&mut self, job: &PlannedJob, e: &pb::ProgressEvent) {
-        let gens = u64::from(job.spec.stop.generations.max(1));
+        let (total, unit) = progress_total(&job.spec);
+        let gens = total.max(1);
+        let pos = if unit == "gen" {
+            u64::from(e.generation)
+        } else {
+            e.evaluations.min(total)
+        };
         if let Some(b) = &self.job {
-            b.set_position(u64::from(e.generation));
+            b.set_position(pos);
             b.set_message(format!(
                 "{:.0} eval/s, feasible {}, best {}, {:.0} s",
                 e.evaluations_per_second,
@@ -979,14 +1175,14 @@ impl RunProgress {
                 e.wall_time_s
             ));
         } else {
-            let tenth = u64::from(e.generation) * 10 / gens;
+            let tenth = pos * 10 / gens;
             if tenth > self.last_tenth {
                 self.last_tenth = tenth;
                 eprintln!(
-                    "  {} seed {}: gen {}/{} ({:.0} eval/s, feasible {}, best {}, {:.0} s)",
+                    "  {} seed {}: {unit} {}/{} ({:.0} eval/s, feasible {}, best {}, {:.0} s)",
                     job.case,
                     job.seed,
-                    e.generation,
+                    pos,
                     gens,
                     e.evaluations_per_second,
                     e.feasible,
@@ -1017,12 +1213,23 @@ impl RunProgress {
     }
 }
 
-/// Submits one job, follows it and returns its result.
+/// What a job's progress counts: its evaluation budget (`stop.max_evaluations`, unit `eval`)
+/// when it has one, else its generations (unit `gen`).
+fn progress_total(spec: &JobSpec) -> (u64, &'static str) {
+    if spec.stop.max_evaluations > 0 {
+        (spec.stop.max_evaluations, "eval")
+    } else {
+        (u64::from(spec.stop.generations), "gen")
+    }
+}
+
+/// Submits one job, follows it and returns its result and the (generation, evaluations) of
+/// its events that carried island metrics.
 async fn run_one(
     c: &mut CoordinatorClient<Channel>,
     job: &PlannedJob,
     progress: &mut RunProgress,
-) -> Result<pb::JobResult> {
+) -> Result<(pb::JobResult, Vec<(u32, u64)>)> {
     let id = c
         .submit_job(pb::SubmitJobRequest {
             spec: Some(pb::JobSpec::from(&job.spec)),
@@ -1039,11 +1246,17 @@ async fn run_one(
         .into_inner();
     let stop = crate::local::interrupted();
     tokio::pin!(stop);
+    let mut evaluations = Vec::new();
     loop {
         tokio::select! {
             m = stream.message() => {
                 match m.map_err(status_err)? {
-                    Some(ev) => progress.event(job, &ev),
+                    Some(ev) => {
+                        if !ev.islands.is_empty() {
+                            evaluations.push((ev.generation, ev.evaluations));
+                        }
+                        progress.event(job, &ev)
+                    }
                     None => break,
                 }
             }
@@ -1055,7 +1268,7 @@ async fn run_one(
     }
     loop {
         match c.get_result(pb::JobId { job_id: id.clone() }).await {
-            Ok(r) => return Ok(r.into_inner()),
+            Ok(r) => return Ok((r.into_inner(), evaluation_history(&evaluations))),
             Err(s) if s.code() == tonic::Code::FailedPrecondition => {
                 tokio::time::sleep(Duration::from_millis(200)).await;
             }
@@ -1065,7 +1278,10 @@ async fn run_one(
 }
 
 /// Runs the jobs that need running, storing each result as it ends. Returns the number run.
-fn run_jobs(
+/// Without `coordinator`, starts a local coordinator and two workers (`who` labels its
+/// lines) and stops them before returning.
+pub fn run_jobs(
+    who: &str,
     out: &Path,
     jobs: &[&PlannedJob],
     coordinator: Option<&str>,
@@ -1087,7 +1303,7 @@ fn run_jobs(
     };
     let local = match coordinator {
         Some(_) => None,
-        None => Some(LocalCluster::start("reproduce", None, 2, worker_threads)?),
+        None => Some(LocalCluster::start(who, None, 2, worker_threads)?),
     };
     let url = coordinator
         .map(str::to_string)
@@ -1134,7 +1350,7 @@ fn run_jobs(
             }
             progress.start_job(k, job);
             let load_start = load_average();
-            let r = match run_one(&mut c, job, &mut progress).await {
+            let (r, evaluations) = match run_one(&mut c, job, &mut progress).await {
                 Ok(r) => r,
                 Err(e) => {
                     progress.finish();
@@ -1142,6 +1358,7 @@ fn run_jobs(
                 }
             };
             let mut stored = StoredRun::from_result(job, &r);
+            stored.evaluation_history = evaluations;
             stored.load_start = load_start;
             stored.load_end = load_average();
             stored.workers = c
@@ -1200,44 +1417,11 @@ pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
             }
         }
     }
-    let mut to_run = Vec::new();
-    let mut reused = 0;
-    let mut shared = 0;
-    let stored = if planned.is_empty() {
-        Vec::new()
-    } else {
-        load_all_stored(&a.out)
-    };
-    for j in &planned {
-        let mut p = plan_for(&a.out, j)?;
-        if p != Plan::Reuse {
-            if let Some(src) = find_shared(&stored, j) {
-                p = Plan::Share {
-                    from: src.case.clone(),
-                };
-            }
-        }
-        if a.dry_run {
-            eprintln!(
-                "{:<14} seed {:>10}: {:>4} generations, {} -> {:?}",
-                j.case, j.seed, j.spec.stop.generations, j.hash, p
-            );
-        }
-        match p {
-            Plan::Reuse => reused += 1,
-            Plan::Share { from } => {
-                if !a.dry_run && !a.report_only {
-                    store_shared(&a.out, &stored, j)?;
-                    eprintln!(
-                        "{} seed {}: the same computation as {from}, its run stored as shared",
-                        j.case, j.seed
-                    );
-                }
-                shared += 1;
-            }
-            _ => to_run.push(j),
-        }
-    }
+    let RunPlan {
+        mut to_run,
+        reused,
+        shared,
+    } = plan_runs(&a.out, &planned, a.dry_run, !a.dry_run && !a.report_only)?;
     if let Some(m) = a.max_jobs {
         // Count computations: a case sharing an earlier one's computation costs nothing.
         let mut seen: Vec<(u64, &str)> = Vec::new();
@@ -1272,6 +1456,7 @@ pub fn run_reproduce(a: ReproduceArgs) -> Result<()> {
             to_run.len()
         );
         match run_jobs(
+            "reproduce",
             &a.out,
             &to_run,
             a.coordinator.as_deref(),
