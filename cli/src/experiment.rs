@@ -48,6 +48,20 @@ pub struct ExperimentArgs {
     /// Threads of each local worker.
     #[arg(long, default_value_t = 1)]
     worker_threads: usize,
+    /// Seeds instead of the file's `seeds`, space or comma separated (e.g. a quick check with
+    /// one seed; the runs are other specs only if the budget changes too).
+    #[arg(long)]
+    seeds: Option<String>,
+    /// Evaluations per run instead of the file's `budget` (e.g. a quick check).
+    #[arg(long)]
+    budget: Option<u64>,
+}
+
+/// Command-line replacements of the file's `seeds` and `budget`.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    pub seeds: Option<Vec<u64>>,
+    pub budget: Option<u64>,
 }
 
 /// The experiment file as written.
@@ -231,17 +245,34 @@ pub fn generations_for(budget: u64, population: u64) -> u32 {
 }
 
 impl Experiment {
-    pub fn load(path: &Path) -> Result<Experiment> {
+    pub fn load(path: &Path, over: &Overrides) -> Result<Experiment> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read the experiment file {}", path.display()))?;
-        Self::parse(&text, path)
+        Self::parse_with(&text, path, over)
     }
 
     /// Parses and checks an experiment; `path` locates a base job given as a path.
+    #[cfg(test)]
     pub fn parse(text: &str, path: &Path) -> Result<Experiment> {
+        Self::parse_with(text, path, &Overrides::default())
+    }
+
+    /// [`Experiment::parse`] with the seeds and budget of `over` where given.
+    pub fn parse_with(text: &str, path: &Path, over: &Overrides) -> Result<Experiment> {
         let at = path.display();
-        let f: ExperimentFile =
+        let mut f: ExperimentFile =
             toml::from_str(text).map_err(|e| anyhow!("{at}: {}", toml_reason(&e.to_string())))?;
+        if let Some(s) = &over.seeds {
+            f.seeds = Some(
+                s.iter()
+                    .map(|&s| toml::Value::String(s.to_string()))
+                    .collect(),
+            );
+        }
+        if let Some(b) = over.budget {
+            let b = i64::try_from(b).map_err(|_| anyhow!("--budget {b}: too large"))?;
+            f.budget = Some(toml::Value::Integer(b));
+        }
         let dir = path.parent().unwrap_or(Path::new("."));
         let name = f
             .name
@@ -450,7 +481,11 @@ pub fn apply_budget(job: &mut JobSpec, budget: u64) {
 }
 
 pub fn run_experiment(a: ExperimentArgs) -> Result<()> {
-    let exp = Experiment::load(&a.file)?;
+    let over = Overrides {
+        seeds: a.seeds.as_deref().map(reproduce::parse_seeds).transpose()?,
+        budget: a.budget,
+    };
+    let exp = Experiment::load(&a.file, &over)?;
     let out = a
         .out
         .clone()
@@ -570,6 +605,19 @@ archipelago.islands = [{ algorithm = "nsga2", population = 40 }]
         hashes.sort_unstable();
         hashes.dedup();
         assert_eq!(hashes.len(), 9);
+        // Command-line seeds and budget replace the file's.
+        let o = Experiment::parse_with(
+            &file(GOOD),
+            Path::new("/nonexistent/exp.toml"),
+            &Overrides {
+                seeds: Some(vec![9]),
+                budget: Some(80),
+            },
+        )
+        .unwrap();
+        assert_eq!(o.seeds, vec![9]);
+        assert_eq!(o.variants[2].job.stop.generations, 2);
+        assert_eq!(o.plan().len(), 3);
         // The same file plans the same hashes (resumable).
         let again = parse(&file(GOOD)).unwrap().plan();
         assert_eq!(again[4].hash, plan[4].hash);

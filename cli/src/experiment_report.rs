@@ -190,7 +190,7 @@ fn verdict(t: &MannWhitney, alpha: f64, higher_is_better: bool) -> String {
         )
     } else if t.min_p() >= alpha {
         format!(
-            "not significant (p ≥ {alpha}; with {} and {} seeds no p below {} is possible)",
+            "not significant (p ≥ {alpha}; with {} against {} seeds no p below {} is possible)",
             t.n1,
             t.n2,
             pval(t.min_p())
@@ -321,10 +321,11 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
     if mp >= exp.alpha {
         let _ = writeln!(
             md,
-            "**With {} seeds per variant no difference can be significant at {}**: the smallest \
+            "**With {} seed{} per variant no difference can be significant at {}**: the smallest \
              two-sided p-value the exact test can give is {}. Treat every comparison below as \
              descriptive and add seeds (5 per variant allow p = 0.0079).\n",
             n_min,
+            if n_min == 1 { "" } else { "s" },
             exp.alpha,
             pval(mp)
         );

@@ -1,6 +1,7 @@
 //! `ascent plot hypervolume`: hypervolume against generation from history CSV files (the
 //! `hypervolume-history.csv` of `ascent submit --out` / `ascent result --out`, or the
-//! `history.csv` of `deploy/local/experiment.sh`), one line per series, a series being the
+//! `history.csv` files of the stored CN3.6 study, docs/results/archipelago-cn36), one line per
+//! series, a series being the
 //! generation-by-generation mean of one or more files (e.g. one per seed).
 
 use anyhow::{bail, Context, Result};

@@ -6,7 +6,6 @@
 #                          the pygmo bridge against real workers (pygmo's NSGA-II on ZDT1)
 #   deploy/k8s             Kubernetes manifests (schemas, cross-references, flags)
 #   deploy/systemd         systemd units (systemd-analyze verify/security, flags)
-#   deploy/local           the archipelago experiment summary (experiment_table.py)
 # Binaries: $ASCENT_BIN_DIR if set; otherwise `cargo build --release -p ascent-coordinator -p
 # ascent-worker` (a no-op when up to date) into ${CARGO_TARGET_DIR:-target}/release.
 # Exit status: pytest's (non-zero on any failure); the last line is pytest's summary.
@@ -23,4 +22,4 @@ if [[ -z "${ASCENT_BIN_DIR:-}" ]]; then
   export ASCENT_BIN_DIR="${CARGO_TARGET_DIR:-$root/target}/release"
 fi
 cd "$root"
-exec "$py" -m pytest -q -p no:cacheprovider clients/python/tests deploy/k8s deploy/systemd deploy/local "$@"
+exec "$py" -m pytest -q -p no:cacheprovider clients/python/tests deploy/k8s deploy/systemd "$@"

@@ -139,7 +139,7 @@ async fn experiment_runs_resumes_and_reports() {
         "baseline",
         // Three seeds against three: the exact test cannot go below p = 0.1, and says so.
         "With 3 seeds per variant no difference can be significant at 0.05",
-        "no p below 0.100 is possible",
+        "with 3 against 3 seeds no p below 0.100 is possible",
         "## Evaluations to reach a union hypervolume",
         "| 1000 | `ring` | 0/3 | never |",
         "strictly feasible share",
