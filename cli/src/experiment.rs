@@ -133,52 +133,44 @@ pub fn merge(base: &mut toml::Table, over: &toml::Table) {
     }
 }
 
-/// Every leaf key path of a table (`archipelago.migration.interval`), a non-table value or an
-/// empty table being a leaf.
-fn leaf_paths(t: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Table)>) {
+/// Every leaf of a table with its key path (`["archipelago", "migration", "interval"]`), a
+/// non-table value or an empty table being a leaf, in key order.
+fn leaves(t: &toml::Table) -> Vec<(Vec<String>, toml::Value)> {
+    let mut out = Vec::new();
     for (k, v) in t {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
         match v {
-            toml::Value::Table(inner) if !inner.is_empty() => leaf_paths(inner, &path, out),
-            _ => {
-                // The single key as a table of its own: {a = {b = v}}.
-                let mut single = toml::Table::new();
-                single.insert(path.rsplit('.').next().unwrap_or(k).to_string(), v.clone());
-                let mut parts: Vec<&str> = path.split('.').collect();
-                parts.pop();
-                for p in parts.into_iter().rev() {
-                    let mut outer = toml::Table::new();
-                    outer.insert(p.to_string(), toml::Value::Table(single));
-                    single = outer;
+            toml::Value::Table(inner) if !inner.is_empty() => {
+                for (mut path, leaf) in leaves(inner) {
+                    path.insert(0, k.clone());
+                    out.push((path, leaf));
                 }
-                out.push((path, single));
             }
+            _ => out.push((vec![k.clone()], v.clone())),
         }
+    }
+    out
+}
+
+/// The table holding only `value` at `path`: `{a = {b = value}}`.
+fn single_key(path: &[String], value: &toml::Value) -> toml::Table {
+    let mut v = value.clone();
+    for k in path.iter().rev() {
+        let mut t = toml::Table::new();
+        t.insert(k.clone(), v);
+        v = toml::Value::Table(t);
+    }
+    match v {
+        toml::Value::Table(t) => t,
+        _ => toml::Table::new(),
     }
 }
 
 /// The overrides of a variant as `dotted.key = value` lines (values in inline TOML).
 pub fn override_lines(t: &toml::Table) -> Vec<String> {
-    fn walk(t: &toml::Table, prefix: &str, out: &mut Vec<String>) {
-        for (k, v) in t {
-            let path = if prefix.is_empty() {
-                k.clone()
-            } else {
-                format!("{prefix}.{k}")
-            };
-            match v {
-                toml::Value::Table(inner) if !inner.is_empty() => walk(inner, &path, out),
-                _ => out.push(format!("{path} = {v}")),
-            }
-        }
-    }
-    let mut out = Vec::new();
-    walk(t, "", &mut out);
-    out
+    leaves(t)
+        .into_iter()
+        .map(|(path, v)| format!("{} = {v}", path.join(".")))
+        .collect()
 }
 
 /// Whether `path` (dotted) is set in `t`.
@@ -373,12 +365,10 @@ impl Experiment {
                 Ok(j) => j,
                 Err(e) => {
                     // Name the key: the first override that fails on its own.
-                    let mut leaves = Vec::new();
-                    leaf_paths(&overrides, "", &mut leaves);
-                    let culprit = leaves.into_iter().find_map(|(p, single)| {
+                    let culprit = leaves(&overrides).into_iter().find_map(|(path, v)| {
                         let mut m = base.clone();
-                        merge(&mut m, &single);
-                        job_from_table(&m).err().map(|e| (p, e))
+                        merge(&mut m, &single_key(&path, &v));
+                        job_from_table(&m).err().map(|e| (path.join("."), e))
                     });
                     match culprit {
                         Some((p, e)) => bail!("{who}: `{p}`: {}", toml_reason(&e)),

@@ -18,15 +18,14 @@ pub type BandPoint = (u64, f64, f64, f64);
 /// A labelled band.
 pub type BandSeries = (String, Vec<BandPoint>);
 
-const COLOURS: [RGBColor; 8] = [
-    RGBColor(0, 0, 0),
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-    RGBColor(140, 86, 75),
+/// Line colours in variant order (the first variant black).
+const COLOURS: [RGBColor; 6] = [
+    BLACK,
+    BLUE,
+    RED,
+    RGBColor(0, 140, 0),
+    MAGENTA,
+    RGBColor(200, 110, 0),
 ];
 
 fn ensure_font() -> Result<()> {

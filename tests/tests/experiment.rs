@@ -11,13 +11,12 @@ use std::path::Path;
 use std::process::{Command, Output};
 use std::time::Instant;
 
-/// The base job: ZDT1 (10 variables) with a fixed reference point, one island (replaced by the
-/// variants).
+/// The base job: ZDT1 (10 variables) with a fixed reference point, three NSGA-II islands of 20.
 fn base_job() -> String {
     zdt1_toml(
         "name = \"zdt1\"\nseed = 1\nreference_point = [11.0, 11.0]",
         10,
-        &[("nsga2", 30)],
+        &[("nsga2", 20), ("nsga2", 20), ("nsga2", 20)],
         "",
         10,
     )
@@ -35,20 +34,10 @@ base = "base.toml"
 [[variant]]
 name = "isolated"
 archipelago.topology = "unconnected"
-archipelago.islands = [
-  { algorithm = "nsga2", population = 20 },
-  { algorithm = "nsga2", population = 20 },
-  { algorithm = "nsga2", population = 20 },
-]
 
 [[variant]]
 name = "ring"
 archipelago.topology = "ring"
-archipelago.islands = [
-  { algorithm = "nsga2", population = 20 },
-  { algorithm = "nsga2", population = 20 },
-  { algorithm = "nsga2", population = 20 },
-]
 archipelago.migration = { interval = 3, migrants = 2, selection = "best", replacement = "worst" }
 
 [[variant]]
