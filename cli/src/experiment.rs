@@ -114,8 +114,7 @@ pub struct Experiment {
 }
 
 /// Keys a variant may not set: the experiment sets them.
-const RESERVED: [(&str, &str); 4] = [
-    ("name", "the job name is <experiment>-<variant>-<seed>"),
+const RESERVED: [(&str, &str); 3] = [
     ("seed", "the seeds are the experiment's `seeds`"),
     ("stop.generations", "the experiment's `budget` sets it"),
     ("stop.max_evaluations", "the experiment's `budget` sets it"),
@@ -376,6 +375,12 @@ impl Experiment {
                     }
                 }
             };
+            let population = total_population(&job);
+            if budget < population {
+                bail!(
+                    "{who}: budget {budget} is below the {population} evaluations of the initial population; give at least a few generations' worth"
+                );
+            }
             apply_budget(&mut job, budget);
             job.name = format!("{name}-{vname}");
             job.validate()
@@ -655,6 +660,11 @@ archipelago.islands = [{ algorithm = "nsga2", population = 40 }]
         assert!(e.contains("the name is taken"), "{e}");
         let e = err(&file(&GOOD.replace("budget = 400", "budget = -3")));
         assert!(e.contains("budget: -3"), "{e}");
+        let e = err(&file(&GOOD.replace("budget = 400", "budget = 30")));
+        assert!(
+            e.contains("variant `plain`: budget 30 is below the 40 evaluations"),
+            "{e}"
+        );
         let e = err(&file(&GOOD.replace("budget = 400", "budgte = 400")));
         assert!(e.contains("unknown field `budgte`"), "{e}");
         let e = err(&file(&GOOD.replace("seeds = [1, 2, 3]", "seeds = [1, -2]")));

@@ -69,10 +69,12 @@ pub fn hv_at(points: &[(u64, f64)], e: u64) -> Option<f64> {
     points.iter().take_while(|p| p.0 <= e).last().map(|p| p.1)
 }
 
-/// The evaluations at which the union hypervolume first reached `level` (+inf if never).
-pub fn evaluations_to_reach(points: &[(u64, f64)], level: f64) -> f64 {
+/// The evaluations at which the union hypervolume first reached `level` within `e_max`
+/// evaluations (+inf if it did not).
+pub fn evaluations_to_reach(points: &[(u64, f64)], level: f64, e_max: u64) -> f64 {
     points
         .iter()
+        .take_while(|p| p.0 <= e_max)
         .find(|p| p.1 >= level)
         .map_or(f64::INFINITY, |p| p.0 as f64)
 }
@@ -390,7 +392,7 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
             let reach = |d: &VariantData| -> Vec<f64> {
                 d.points
                     .iter()
-                    .map(|p| evaluations_to_reach(p, level))
+                    .map(|p| evaluations_to_reach(p, level, e_star))
                     .collect()
             };
             let base_reach = reach(&data[base_idx]);
@@ -411,10 +413,9 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
         }
         let _ = writeln!(
             md,
-            "\nLower is better; a seed that never reaches the level within its run ranks last \
-             (as +inf), and the median is `never` when half the seeds or more do not reach it. \
-             Runs may go slightly past E\\* (a generation's evaluations); these columns use every \
-             sample of the run.\n"
+            "\nLower is better; a seed that does not reach the level within E\\* evaluations \
+             ranks last (as +inf), and the median is `never` when half the seeds or more do not \
+             reach it.\n"
         );
     }
 
@@ -519,7 +520,9 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
          objective over the final populations' feasible individuals (all individuals when none \
          is feasible). Diversity: the island's final mean crowding distance of its \
          non-dominated set (`IslandPopulation.diversity`), islands in index order. Migrants \
-         accepted: those the destination's replacement policy took in (`MigrationRecord`).\n"
+         accepted: those the destination's replacement policy took in (`MigrationRecord`). \
+         These columns describe the final populations, which a run's last generation may take \
+         a little past E\\*.\n"
     );
 
     // Variants and runs.
@@ -658,8 +661,9 @@ mod tests {
         let b = vec![(15, 0.5), (25, 2.5)];
         assert_eq!(hv_at(&a, 9), None);
         assert_eq!(hv_at(&a, 25), Some(2.0));
-        assert_eq!(evaluations_to_reach(&a, 2.0), 20.0);
-        assert_eq!(evaluations_to_reach(&a, 9.0), f64::INFINITY);
+        assert_eq!(evaluations_to_reach(&a, 2.0, 30), 20.0);
+        assert_eq!(evaluations_to_reach(&a, 9.0, 30), f64::INFINITY);
+        assert_eq!(evaluations_to_reach(&a, 3.0, 29), f64::INFINITY);
         let band = bands(&[a, b], 28);
         // From 15 (where both have a sample) to 28.
         assert_eq!(band.first().unwrap(), &(15, 0.5, 0.75, 1.0));
