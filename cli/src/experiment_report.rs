@@ -16,7 +16,7 @@
 
 use crate::experiment::{total_population, Experiment};
 use crate::reproduce::{read_stored, stored_path, PlannedJob, StoredRun};
-use crate::stats::{mann_whitney, min_two_sided_p, MannWhitney};
+use crate::stats::{holm, mann_whitney, min_two_sided_p, MannWhitney};
 use anyhow::{Context, Result};
 use ascent_coordinator::spec;
 use std::collections::BTreeMap;
@@ -202,9 +202,36 @@ fn verdict(t: &MannWhitney, alpha: f64, higher_is_better: bool) -> String {
     }
 }
 
+/// The tests of every variant against the baseline on one measure (None for the baseline and
+/// where a side has no value), with Holm's adjustment over the family of tests made.
+fn comparisons(
+    data: &[VariantData],
+    base_idx: usize,
+    values: impl Fn(&VariantData) -> Vec<f64>,
+) -> Vec<Option<(MannWhitney, f64)>> {
+    let base = values(&data[base_idx]);
+    let tests: Vec<Option<MannWhitney>> = data
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            (k != base_idx)
+                .then(|| mann_whitney(&values(d), &base))
+                .flatten()
+        })
+        .collect();
+    let ps: Vec<f64> = tests.iter().flatten().map(|t| t.p).collect();
+    let mut adjusted = holm(&ps).into_iter();
+    tests
+        .into_iter()
+        .map(|t| t.map(|t| (t, adjusted.next().unwrap_or(f64::NAN))))
+        .collect()
+}
+
+/// The U, p, A12 / r and verdict cells of one comparison (`family`: the number of tests in
+/// its Holm family).
 fn test_cells(
-    x: &[f64],
-    base: &[f64],
+    t: Option<&(MannWhitney, f64)>,
+    family: usize,
     alpha: f64,
     higher_is_better: bool,
     is_baseline: bool,
@@ -212,17 +239,28 @@ fn test_cells(
     if is_baseline {
         return "baseline | | | ".into();
     }
-    match mann_whitney(x, base) {
-        Some(t) => format!(
-            "{} | {} | {:.2} / {:+.2} | {}",
-            num(t.u1),
-            pval(t.p),
-            t.a12,
-            t.rank_biserial(),
-            verdict(&t, alpha, higher_is_better)
-        ),
-        None => "– | – | – | no runs to compare".into(),
+    let Some((t, holm_p)) = t else {
+        return "– | – | – | no runs to compare".into();
+    };
+    let mut v = verdict(t, alpha, higher_is_better);
+    if family > 1 && t.p < alpha && *holm_p >= alpha {
+        let _ = write!(
+            v,
+            "; not significant after Holm's correction over {family} comparisons"
+        );
     }
+    format!(
+        "{} | {}{} | {:.2} / {:+.2} | {v}",
+        num(t.u1),
+        pval(t.p),
+        if family > 1 {
+            format!(" (Holm {})", pval(*holm_p))
+        } else {
+            String::new()
+        },
+        t.a12,
+        t.rank_biserial(),
+    )
 }
 
 /// Writes EXPERIMENT.md and the figure; returns the path of EXPERIMENT.md.
@@ -267,7 +305,6 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
         .iter()
         .position(|d| d.name == exp.baseline)
         .context("baseline not among the variants")?;
-    let base_hv = hv_star(&data[base_idx]);
     let reference = exp
         .variants
         .first()
@@ -354,6 +391,8 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
         "| variant | islands | population | seeds | mean | sd | min | max | U | p | A12 / r | vs baseline |"
     );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let hv_tests = comparisons(&data, base_idx, hv_star);
+    let family = hv_tests.iter().flatten().count();
     for (k, d) in data.iter().enumerate() {
         let hv = hv_star(d);
         let finite: Vec<f64> = hv.iter().copied().filter(|x| !x.is_nan()).collect();
@@ -368,14 +407,16 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
             num(sd(&finite)),
             num(finite.iter().copied().fold(f64::NAN, f64::min)),
             num(finite.iter().copied().fold(f64::NAN, f64::max)),
-            test_cells(&hv, &base_hv, exp.alpha, true, k == base_idx)
+            test_cells(hv_tests[k].as_ref(), family, exp.alpha, true, k == base_idx)
         );
     }
     let _ = writeln!(
         md,
         "\nHigher is better. U is the variant's U statistic (U1 in scipy's terms) against the \
          baseline; A12 > 0.5 means the variant's hypervolume tends to be higher, r = 2 A12 - 1 is \
-         the rank-biserial correlation. Figure: \
+         the rank-biserial correlation. p is each comparison's own; (Holm ...) is the p-value \
+         adjusted by Holm's step-down over this table's comparisons, the one to use for a claim \
+         about the variants as a family. Figure: \
          [hypervolume.svg](hypervolume.svg) (also as PNG; mean over seeds, band from min to max; data in \
          hypervolume-bands.csv).\n"
     );
@@ -395,7 +436,8 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
                     .map(|p| evaluations_to_reach(p, level, e_star))
                     .collect()
             };
-            let base_reach = reach(&data[base_idx]);
+            let tests = comparisons(&data, base_idx, reach);
+            let family = tests.iter().flatten().count();
             for (k, d) in data.iter().enumerate() {
                 let r = reach(d);
                 let n_reached = r.iter().filter(|x| x.is_finite()).count();
@@ -407,7 +449,7 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
                     n_reached,
                     r.len(),
                     num(median(&r)),
-                    test_cells(&r, &base_reach, exp.alpha, false, k == base_idx)
+                    test_cells(tests[k].as_ref(), family, exp.alpha, false, k == base_idx)
                 );
             }
         }

@@ -123,6 +123,22 @@ pub fn mann_whitney(x: &[f64], y: &[f64]) -> Option<MannWhitney> {
     })
 }
 
+/// Holm's step-down adjustment of a family of p-values (same order as given): the i-th smallest
+/// p becomes max over j <= i of min(1, (m - j + 1) p_(j)). Rejecting where the adjusted p is below
+/// alpha keeps the chance of any false rejection in the family at most alpha.
+pub fn holm(ps: &[f64]) -> Vec<f64> {
+    let m = ps.len();
+    let mut idx: Vec<usize> = (0..m).collect();
+    idx.sort_by(|&a, &b| ps[a].total_cmp(&ps[b]));
+    let mut out = vec![f64::NAN; m];
+    let mut running = 0.0f64;
+    for (rank, &i) in idx.iter().enumerate() {
+        running = running.max(((m - rank) as f64 * ps[i]).min(1.0));
+        out[i] = running;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,6 +216,21 @@ mod tests {
 
     const SCIPY_5_6: f64 = 0.24675324675324672;
     const SCIPY_10_5: f64 = 0.2544122544122544;
+
+    /// Holm's adjustment, worked by hand: sorted 0.01, 0.02, 0.04, 0.3 times 4, 3, 2, 1 give
+    /// 0.04, 0.06, 0.08, 0.3 (already increasing), returned in the order given.
+    #[test]
+    fn holm_adjustment() {
+        let a = holm(&[0.04, 0.3, 0.01, 0.02]);
+        let want = [0.08, 0.3, 0.04, 0.06];
+        for (x, w) in a.iter().zip(want) {
+            assert!(close(*x, w), "{a:?}");
+        }
+        // Monotone: a larger p never gets a smaller adjusted p; capped at 1.
+        assert_eq!(holm(&[0.5, 0.4]), vec![0.8, 0.8]);
+        assert_eq!(holm(&[0.1]), vec![0.1]);
+        assert!(holm(&[]).is_empty());
+    }
 
     /// The smallest p-values of the exact test: 2 / C(n1 + n2, n1).
     #[test]

@@ -147,9 +147,10 @@ async fn experiment_runs_resumes_and_reports() {
                 .iter()
                 .position(|c| c.contains("not significant"))
                 .unwrap();
-            cells[k - 2]
-                .parse::<f64>()
-                .unwrap_or_else(|_| panic!("p cell in {l}"))
+            // "0.100 (Holm 0.100)": the comparison's p, then Holm's over the family.
+            assert!(cells[k - 2].contains("(Holm "), "{l}");
+            let p = cells[k - 2].split_whitespace().next().unwrap();
+            p.parse::<f64>().unwrap_or_else(|_| panic!("p cell in {l}"))
         })
         .collect();
     assert!(p_cells.len() >= 2, "{md}");
