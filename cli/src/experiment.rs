@@ -460,6 +460,13 @@ impl Experiment {
     }
 }
 
+/// `experiment-<name>`, the name's characters other than letters, digits, `.`, `_` and `-`
+/// replaced by `_` (as in the stored runs' directory names).
+fn default_out(name: &str) -> String {
+    let key = reproduce::run_key(name, 0);
+    format!("experiment-{}", key.strip_suffix("-0").unwrap_or(&key))
+}
+
 fn names(v: &[Variant]) -> String {
     v.iter()
         .map(|v| format!("`{}`", v.name))
@@ -484,7 +491,7 @@ pub fn run_experiment(a: ExperimentArgs) -> Result<()> {
     let out = a
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("experiment-{}", exp.name)));
+        .unwrap_or_else(|| PathBuf::from(default_out(&exp.name)));
     let planned = exp.plan();
     let plan = reproduce::plan_runs(&out, &planned, a.dry_run, !a.dry_run && !a.report_only)?;
     let summary = format!(
@@ -617,6 +624,7 @@ archipelago.islands = [{ algorithm = "nsga2", population = 40 }]
         let again = parse(&file(GOOD)).unwrap().plan();
         assert_eq!(again[4].hash, plan[4].hash);
         assert_eq!(generations_for(401, 40), 11);
+        assert_eq!(default_out("zdt1 / ring"), "experiment-zdt1___ring");
         assert_eq!(generations_for(10, 40), 1);
     }
 

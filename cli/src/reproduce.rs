@@ -594,13 +594,10 @@ pub fn migration_edges(records: &[pb::MigrationRecord]) -> Vec<StoredMigrationEd
 /// events: the first event of a generation that carries island metrics (the job's "started"
 /// event at generation 0 has none and no evaluations yet).
 pub fn evaluation_history(events: &[(u32, u64)]) -> Vec<(u32, u64)> {
-    let mut out: Vec<(u32, u64)> = Vec::new();
-    for &(g, e) in events {
-        if out.iter().all(|&(h, _)| h != g) {
-            out.push((g, e));
-        }
-    }
-    out.sort_unstable();
+    let mut out = events.to_vec();
+    // Stable: the first event of each generation stays first, and dedup keeps it.
+    out.sort_by_key(|&(g, _)| g);
+    out.dedup_by_key(|&mut (g, _)| g);
     out
 }
 
@@ -1773,6 +1770,33 @@ generations = 500
         assert!(
             !r.shared_machine(),
             "the local load says nothing of remote workers"
+        );
+    }
+
+    /// The evaluations of each generation's sample: the first event of a generation that
+    /// carried metrics, in generation order; per-edge migration totals.
+    #[test]
+    fn evaluation_history_and_migration_edges() {
+        assert_eq!(
+            evaluation_history(&[(0, 40), (1, 80), (1, 95), (3, 160), (2, 120)]),
+            vec![(0, 40), (1, 80), (2, 120), (3, 160)]
+        );
+        let rec = |source, destination, count, accepted| pb::MigrationRecord {
+            generation: 5,
+            source,
+            destination,
+            count,
+            accepted,
+        };
+        let e = migration_edges(&[rec(1, 0, 2, 1), rec(0, 1, 2, 2), rec(1, 0, 2, 0)]);
+        assert_eq!(e.len(), 2);
+        assert_eq!(
+            (e[0].source, e[0].migrations, e[0].offered, e[0].accepted),
+            (0, 1, 2, 2)
+        );
+        assert_eq!(
+            (e[1].source, e[1].migrations, e[1].offered, e[1].accepted),
+            (1, 2, 4, 1)
         );
     }
 
