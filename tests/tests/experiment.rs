@@ -3,8 +3,9 @@
 //! the same total size) x three seeds at a budget of 1,800 evaluations. The first run stores nine
 //! runs and writes EXPERIMENT.md (the table with p-values and the plain statement that nothing
 //! can be significant with three seeds) and the figure; a second run runs nothing (resumed);
-//! `--dry-run` lists the plan; an edited variant reruns that variant only. Bad files fail
-//! with messages naming the field, before anything runs.
+//! `--dry-run` lists the plan; an edited variant reruns that variant only (on the local
+//! coordinator and workers the command starts itself). Bad files fail with messages naming the
+//! field, before anything runs.
 
 use ascent_e2e::{bin, zdt1_toml, Cluster, TestDir};
 use std::path::Path;
@@ -195,7 +196,26 @@ async fn experiment_runs_resumes_and_reports() {
         3,
         "{err}"
     );
+    // Run without --coordinator: the local coordinator and two workers that `ascent
+    // experiment` starts itself run the three, the other six stay as stored.
+    let job_id = |v: &str| -> serde_json::Value {
+        let p = out.join("runs").join(v).join("result.json");
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(p).unwrap()).unwrap()
+            ["job_id"]
+            .clone()
+    };
+    let (ring_before, isolated_before) = (job_id("ring-12"), job_id("isolated-12"));
     drop(cluster);
+    let o = ascent(&[], &edited, &out, None);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("experiment: local coordinator at"), "{err}");
+    assert_eq!(err.matches(": succeeded in ").count(), 3, "{err}");
+    assert_ne!(job_id("ring-12"), ring_before);
+    assert_eq!(job_id("isolated-12"), isolated_before);
+    let md = std::fs::read_to_string(out.join("EXPERIMENT.md")).unwrap();
+    assert!(md.contains("9 of 9 runs stored"), "{md}");
+    assert!(md.contains("archipelago.migration.migrants = 3"), "{md}");
 }
 
 /// Bad files fail before anything runs, naming the field (no coordinator is needed: the
