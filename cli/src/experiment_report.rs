@@ -357,7 +357,7 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
     );
     let n_min = data.iter().map(|d| d.runs.len()).min().unwrap_or(0);
     let mp = min_two_sided_p(n_min, data[base_idx].runs.len());
-    if mp >= exp.alpha {
+    if n_min > 0 && mp >= exp.alpha {
         let _ = writeln!(
             md,
             "**With {} seed{} per variant no difference can be significant at {}**: the smallest \
