@@ -413,7 +413,7 @@ fn validate_migration(
     let replacement: ReplacementPolicy = parse_kebab(
         &format!("{field}.replacement"),
         &m.replacement,
-        "\"worst\", \"fair\", \"random\"",
+        "\"worst\", \"fair\", \"random\", \"worst-plain\", \"fair-plain\"",
     )?;
     let kind = match m.kind.as_str() {
         "" | "p2p" => MigrationType::P2p,

@@ -313,3 +313,69 @@ fn moead_replacement_keeps_weight_association_property() {
         }
     }
 }
+
+/// `worst-plain` on a MOEA/D island replaces by rank, as every other island's `worst` does
+/// (the hand rule of `worst_replaces_exactly_the_worst_ranked`: the migrants, in order, take
+/// the slots of the population's worst-ranked members, worst first), not through the
+/// subproblems; and over random cases it lands migrants elsewhere than the MOEA/D-aware
+/// `worst` does, so the two are different experiments (issue #28).
+#[test]
+fn moead_plain_replacement_is_by_rank() {
+    let spec = AlgorithmSpec::Moead(MoeadParams {
+        neighbours: 5,
+        ..Default::default()
+    });
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let n = 21;
+    let mut differ = 0;
+    for case in 0..50 {
+        let fs: Vec<Vec<f64>> = (0..n)
+            .map(|_| vec![rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)])
+            .collect();
+        let island = || {
+            let mut a = build(&spec, &Bounds::uniform(3, 0.0, 1.0), 2, n, case).unwrap();
+            let _ = a.ask();
+            a.tell(fs.clone()).unwrap();
+            a
+        };
+        let (mut plain, mut aware) = (island(), island());
+        let before = plain.population().to_vec();
+        let k = rng.random_range(1..=4);
+        let migrants: Vec<Individual> = (0..k)
+            .map(|_| Individual {
+                x: (0..3).map(|_| rng.random_range(0.0..1.0)).collect(),
+                f: vec![rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)],
+            })
+            .collect();
+        let mut r1 = ChaCha8Rng::seed_from_u64(case);
+        let mut r2 = ChaCha8Rng::seed_from_u64(case);
+        let taken = plain
+            .accept_immigrants(&migrants, ReplacementPolicy::WorstPlain, &mut r1)
+            .unwrap();
+        aware
+            .accept_immigrants(&migrants, ReplacementPolicy::Worst, &mut r2)
+            .unwrap();
+        assert_eq!(taken, k, "case {case}");
+        let order = sort_population(&f_of(&before));
+        let mut expected = before.clone();
+        for (slot, m) in order.iter().rev().zip(&migrants) {
+            expected[*slot] = m.clone();
+        }
+        assert_eq!(plain.population(), &expected[..], "case {case}");
+        if plain.population() != aware.population() {
+            differ += 1;
+        }
+    }
+    assert!(differ > 0, "plain and aware replacement never differed");
+    // The job files' names (kebab-case, as `replacement = "worst-plain"`).
+    for (name, p) in [
+        ("worst-plain", ReplacementPolicy::WorstPlain),
+        ("fair-plain", ReplacementPolicy::FairPlain),
+    ] {
+        assert_eq!(
+            serde_json::from_value::<ReplacementPolicy>(name.into()).unwrap(),
+            p
+        );
+    }
+    println!("plain and MOEA/D-aware worst replacement differ in {differ} of 50 cases");
+}

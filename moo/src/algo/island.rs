@@ -33,6 +33,27 @@ pub enum ReplacementPolicy {
     Fair,
     /// The migrants replace random individuals.
     Random,
+    /// [`Self::Worst`], but a MOEA/D island too picks the replaced individuals by rank (its
+    /// population's non-dominated sorting and crowding), as every other island does, instead
+    /// of by the gain of its subproblems: the slot a migrant lands in keeps its weight vector
+    /// whatever the migrant solves well. This is plain, MOEA/D-unaware replacement (as
+    /// PaGMO's, which sorts a MOEA/D population on replacement), for comparing it with the
+    /// MOEA/D-aware default (issue #28). Other islands: the same as `Worst`.
+    WorstPlain,
+    /// [`Self::Fair`] with a MOEA/D island replacing by rank, as [`Self::WorstPlain`]. Other
+    /// islands: the same as `Fair`.
+    FairPlain,
+}
+
+impl ReplacementPolicy {
+    /// The policy as islands other than MOEA/D apply it (the plain variants are the same).
+    pub fn by_rank(self) -> Self {
+        match self {
+            Self::WorstPlain => Self::Worst,
+            Self::FairPlain => Self::Fair,
+            other => other,
+        }
+    }
 }
 
 /// How many individuals migrate: an absolute count or a fraction of the population.
@@ -74,8 +95,8 @@ pub(crate) fn replace_in_population(
     if k == 0 {
         return 0;
     }
-    match policy {
-        ReplacementPolicy::Worst => {
+    match policy.by_rank() {
+        ReplacementPolicy::Worst | ReplacementPolicy::WorstPlain => {
             let f: Vec<Vec<f64>> = pop.iter().map(|i| i.f.clone()).collect();
             let order = super::pareto::sort_population(&f);
             for (slot, m) in order.iter().rev().zip(&migrants[..k]) {
@@ -83,7 +104,7 @@ pub(crate) fn replace_in_population(
             }
             k
         }
-        ReplacementPolicy::Fair => {
+        ReplacementPolicy::Fair | ReplacementPolicy::FairPlain => {
             let mut f: Vec<Vec<f64>> = pop.iter().map(|i| i.f.clone()).collect();
             f.extend(migrants.iter().map(|m| m.f.clone()));
             let best = select_best_n(&f, n);

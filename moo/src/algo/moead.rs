@@ -642,6 +642,27 @@ impl Algorithm for Moead {
             return Err(AlgoError::Busy("accept_immigrants"));
         }
         check_migrants(migrants, &self.bounds, self.n_obj)?;
+        if matches!(
+            policy,
+            ReplacementPolicy::WorstPlain | ReplacementPolicy::FairPlain
+        ) {
+            // Plain replacement: slots by rank, as any island; the ideal point sees every
+            // migrant and the external population the ones that entered.
+            for m in migrants {
+                self.update_ideal(&m.f);
+            }
+            let count = super::island::replace_in_population(&mut self.pop, migrants, policy, rng);
+            let entered: Vec<Individual> = migrants
+                .iter()
+                .filter(|m| self.pop.contains(m))
+                .cloned()
+                .collect();
+            for m in &entered {
+                self.update_ep(m);
+            }
+            self.truncate_ep();
+            return Ok(count);
+        }
         let mut taken = vec![false; self.pop_size];
         let mut count = 0;
         for m in migrants {
@@ -654,7 +675,10 @@ impl Algorithm for Moead {
                     let free: Vec<usize> = (0..self.pop_size).filter(|&j| !taken[j]).collect();
                     Some(free[rng.random_range(0..free.len())])
                 }
-                ReplacementPolicy::Worst | ReplacementPolicy::Fair => {
+                ReplacementPolicy::Worst
+                | ReplacementPolicy::Fair
+                | ReplacementPolicy::WorstPlain
+                | ReplacementPolicy::FairPlain => {
                     let mut best: Option<(usize, f64)> = None;
                     for j in (0..self.pop_size).filter(|&j| !taken[j]) {
                         let gain = self.g(&self.pop[j].f, j) - self.g(&m.f, j);
