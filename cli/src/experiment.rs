@@ -9,18 +9,20 @@
 //!   the baseline variant and the hypervolume levels of "evaluations to reach".
 //! * The budget sets every job's `stop.max_evaluations`, and `stop.generations` to the
 //!   budget over the variant's total population, rounded up (stages scaled with it,
-//!   [`reproduce::scale_generations`]), so variants of other island counts and populations
+//!   [`plan::scale_generations`]), so variants of other island counts and populations
 //!   spend the same evaluations.
-//! * The jobs are planned, stored and resumed by [`reproduce`]'s machinery: each run is
+//! * The jobs are planned, stored and resumed by `ascent-thesis`'s machinery ([`plan`], [`store`], run by [`reproduce::run_jobs`]): each run is
 //!   `OUT/runs/<variant>-<seed>/result.json` with its spec hash, a stored run of the same spec is
 //!   not run again, variants that are the same computation share one run.
 //!
 //! Must never: panic on a bad file (every error names the field or the variant), or run a job
 //! whose variant is invalid (all variants are checked before anything runs).
 
-use crate::reproduce::{self, PlannedJob};
+use crate::reproduce;
 use anyhow::{anyhow, bail, Context, Result};
 use ascent_coordinator::spec::{self, JobSpec};
+use ascent_thesis::plan::{self, PlannedJob};
+use ascent_thesis::store;
 use clap::Args;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -337,9 +339,10 @@ impl Experiment {
                 None => bail!("{at}: variant {}: no `name`", k + 1),
             };
             let who = format!("{at}: variant `{vname}`");
-            if let Some(o) = variants.iter().find(|o| {
-                o.name == vname || reproduce::run_key(&o.name, 0) == reproduce::run_key(&vname, 0)
-            }) {
+            if let Some(o) = variants
+                .iter()
+                .find(|o| o.name == vname || plan::run_key(&o.name, 0) == plan::run_key(&vname, 0))
+            {
                 bail!(
                     "{who}: the name is taken (by variant `{}`; names must differ in letters, digits, `.`, `_` or `-`)",
                     o.name
@@ -463,7 +466,7 @@ impl Experiment {
 /// `experiment-<name>`, the name's characters other than letters, digits, `.`, `_` and `-`
 /// replaced by `_` (as in the stored runs' directory names).
 fn default_out(name: &str) -> String {
-    let key = reproduce::run_key(name, 0);
+    let key = plan::run_key(name, 0);
     format!("experiment-{}", key.strip_suffix("-0").unwrap_or(&key))
 }
 
@@ -478,13 +481,13 @@ fn names(v: &[Variant]) -> String {
 /// the stages scaled with them.
 pub fn apply_budget(job: &mut JobSpec, budget: u64) {
     let g = generations_for(budget, total_population(job));
-    reproduce::scale_generations(job, g);
+    plan::scale_generations(job, g);
     job.stop.max_evaluations = budget;
 }
 
 pub fn run_experiment(a: ExperimentArgs) -> Result<()> {
     let over = Overrides {
-        seeds: a.seeds.as_deref().map(reproduce::parse_seeds).transpose()?,
+        seeds: a.seeds.as_deref().map(plan::parse_seeds).transpose()?,
         budget: a.budget,
     };
     let exp = Experiment::load(&a.file, &over)?;
@@ -493,7 +496,7 @@ pub fn run_experiment(a: ExperimentArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(default_out(&exp.name)));
     let planned = exp.plan();
-    let plan = reproduce::plan_runs(&out, &planned, a.dry_run, !a.dry_run && !a.report_only)?;
+    let plan = store::plan_runs(&out, &planned, a.dry_run, !a.dry_run && !a.report_only)?;
     let summary = format!(
         "{} variants x {} seeds = {} runs of {} evaluations: {} stored and reused, {} shared with another variant's run, {} to run",
         exp.variants.len(),

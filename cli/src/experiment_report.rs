@@ -15,10 +15,11 @@
 //! significant whose p-value is at or above the experiment's alpha.
 
 use crate::experiment::{total_population, Experiment};
-use crate::reproduce::{read_stored, stored_path, PlannedJob, StoredRun};
 use crate::stats::{holm, mann_whitney, min_two_sided_p, MannWhitney};
 use anyhow::{Context, Result};
 use ascent_coordinator::spec;
+use ascent_thesis::plan::PlannedJob;
+use ascent_thesis::store::{read_stored, stored_path, StoredRun};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -39,6 +39,7 @@ pub mod boundary;
 mod controls;
 mod graph;
 mod history;
+pub mod legs;
 mod render;
 mod scatter;
 mod trajectory;

@@ -5,9 +5,8 @@
 //! whether the thesis's recommendation (section 8.2: define the guidance by the flight-path angle
 //! instead of alpha) holds.
 
-use crate::report::{num, RunView, Views, F1_TOL};
-use crate::report_checks::distinct;
-use crate::reproduce::{StoredRun, StoredVerification};
+use crate::report::common::{distinct, num, set_and_mode, RunView, Views, F1_TOL};
+use crate::store::StoredVerification;
 use std::fmt::Write as _;
 
 /// The quantities of the step-convergence figure (issue #23, "Done when": fuel, q_max,
@@ -40,19 +39,6 @@ pub fn largest(changes: impl IntoIterator<Item = f64>) -> f64 {
             f64::INFINITY
         }
     })
-}
-
-/// `parameter_set` and `propagation.guidance_mode` of a run's ascent problem (defaults as the
-/// simulator's: alpha-phi, hold).
-pub fn set_and_mode(run: &StoredRun) -> (String, String) {
-    let a = run.spec.problem.ascent.as_ref();
-    let set = a
-        .and_then(|a| a.get("parameter_set"))
-        .and_then(|v| v.as_str())
-        .unwrap_or("alpha-phi")
-        .to_string();
-    let mode = crate::reproduce::guidance_mode(&run.spec).to_string();
-    (set, mode)
 }
 
 /// Statistics of a group of runs.
@@ -218,7 +204,7 @@ pub fn section_fitness(v: &Views) -> String {
         // A case's runs share its job file: one set and mode per case.
         let (set, mode) = set_and_mode(runs[0].run);
         rows.push(row(&case.id, &set, &mode, &group_stats(&runs)));
-        let phase_ok = crate::report::run_phase(runs[0].run)
+        let phase_ok = crate::report::common::run_phase(runs[0].run)
             == Some(ascent_shared::phase::Phase::Acceleration);
         let standard = phase_ok
             && case
@@ -390,7 +376,7 @@ fn section_recommendation(cont: &[&RunView], hold: &[&RunView], alpha: &[&RunVie
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reproduce::StoredReflight;
+    use crate::store::StoredReflight;
 
     fn verification(role: &str, quarter: &[f64]) -> StoredVerification {
         StoredVerification {

@@ -8,7 +8,7 @@
 //!    (`phase = "mission"`: every leg starts from the previous leg's final state), which the
 //!    thesis did not do, with the payload of the mission problem (burn included).
 
-use crate::report::{fval, num, run_phase, RunView, Views};
+use crate::report::common::{fval, num, run_phase, RunView, Views};
 use anyhow::{anyhow, Context, Result};
 use ascent_shared::ascent::{AscentConfig, AscentProblem, Flight, PhaseOverride};
 use ascent_shared::env::constants::{M0_TAKEOFF_KG, M_DRY_KG, ROCKET_ISP_S};

@@ -3,8 +3,9 @@
 //! where it ended, beside the thesis's start solutions (Table 7.9) and its statements on the
 //! outcome (section 7.6, Table 7.10).
 
-use crate::report::{fval, num, thesis_value, RunView, Views};
-use crate::reproduce::{Case, StoredRun, StoredShrink};
+use crate::catalogue::Case;
+use crate::report::common::{fval, num, thesis_value, RunView, Views};
+use crate::store::{StoredRun, StoredShrink};
 use std::fmt::Write as _;
 
 /// The shrinking stage of a run's spec: (stage index, C, mode as written), the first one.
@@ -216,8 +217,9 @@ pub fn section_shrinks(v: &Views) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reproduce::tests::{catalogue_in, TempDir, ACC_JOB};
-    use crate::reproduce::{plan_job, StoredRun};
+    use crate::plan::plan_job;
+    use crate::store::StoredRun;
+    use crate::testutil::{catalogue_in, TempDir, ACC_JOB};
     use ascent_proto::pb;
     use std::collections::BTreeMap;
 

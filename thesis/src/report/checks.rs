@@ -1,8 +1,10 @@
 //! The checks of issue 6 ("What the report must show"), each measured from the stored runs and
 //! stated as confirmed / refuted / mixed with the numbers, or "not run yet".
 
-use crate::report::{fval, num, thesis_any, RunView, Views, F1_TOL, GOOD_F2};
-use crate::reproduce::Case;
+use crate::catalogue::Case;
+use crate::report::common::{
+    distinct, fval, num, set_and_mode, thesis_any, RunView, Views, F1_TOL, GOOD_F2,
+};
 use std::fmt::Write as _;
 
 /// Outcome of one check.
@@ -58,21 +60,6 @@ fn id_lc(c: &Case) -> String {
     c.id.to_ascii_lowercase()
 }
 
-/// Runs, each computation once: a run shared by several cases (the same job file,
-/// `shared_from`) is counted once, so that a statistic over the cases does not weigh it twice.
-pub fn distinct<'v, 'a>(runs: impl IntoIterator<Item = &'v RunView<'a>>) -> Vec<&'v RunView<'a>>
-where
-    'a: 'v,
-{
-    let mut seen = std::collections::BTreeSet::new();
-    runs.into_iter()
-        .filter(|r| {
-            let origin = r.run.shared_from.as_deref().unwrap_or(&r.run.case);
-            seen.insert((origin.to_string(), r.run.seed))
-        })
-        .collect()
-}
-
 /// Runs of a set of cases, flattened, each computation once ([`distinct`]).
 fn runs_of<'v, 'a>(v: &Views<'v, 'a>, cases: &[&Case]) -> Vec<&'v RunView<'a>> {
     distinct(cases.iter().flat_map(|c| v.runs(&c.id).iter()))
@@ -100,7 +87,7 @@ pub fn check_cn36(v: &Views) -> Check {
             .run
             .individuals
             .iter()
-            .filter(|i| crate::report::is_good(r.run, i))
+            .filter(|i| crate::report::common::is_good(r.run, i))
             .count();
         if r.good() {
             good += 1;
@@ -519,7 +506,7 @@ fn group_check(
 }
 
 fn uses_law(r: &RunView) -> bool {
-    crate::report_fitness::set_and_mode(r.run).0.contains("law")
+    set_and_mode(r.run).0.contains("law")
 }
 
 /// TVC helps feasibility (section 7.3): TVC-S1..S3 against Thr-S1..S4.
