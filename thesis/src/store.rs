@@ -710,6 +710,7 @@ pub fn load_all_stored(out: &Path) -> Vec<StoredRun> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::catalogue::THESIS_SEEDS;
     use crate::plan::plan_job;
     use crate::testutil::{catalogue_in, TempDir, ACC_JOB};
 
