@@ -14,7 +14,7 @@
 //! Must never: fail on missing runs (they are listed as missing), or call a difference
 //! significant whose p-value is at or above the experiment's alpha.
 
-use crate::experiment::{total_population, Experiment};
+use crate::experiment_file::{total_population, Experiment};
 use crate::stats::{holm, mann_whitney, min_two_sided_p, MannWhitney};
 use anyhow::{Context, Result};
 use ascent_coordinator::spec;
@@ -574,7 +574,7 @@ pub fn write(out: &Path, exp: &Experiment, planned: &[PlannedJob]) -> Result<Pat
         let over = if v.overrides.is_empty() {
             "the base job as it is".to_string()
         } else {
-            crate::experiment::override_lines(&v.overrides)
+            crate::experiment_file::override_lines(&v.overrides)
                 .iter()
                 .map(|l| format!("`{l}`"))
                 .collect::<Vec<_>>()

@@ -11,6 +11,7 @@ mod dashboard;
 mod dashboard_html;
 mod experiment;
 mod experiment_figure;
+mod experiment_file;
 mod experiment_report;
 mod export;
 mod figures;

@@ -15,7 +15,7 @@
 //!                       <- report                the hub: REPORT.md and its figures
 //! ```
 //!
-//! (`testutil`, test builds only, depends on `catalogue` and `store`.) No module imports one
+//! (`testutil`, test builds only, depends on `catalogue` alone.) No module imports one
 //! below it; `report::fitness` and `report::checks` share their helpers through
 //! `report::common`, not through each other.
 

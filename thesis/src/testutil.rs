@@ -1,9 +1,12 @@
 //! Test helpers shared by the unit tests of the crate's modules (a temporary directory, a
-//! small catalogue, an acceleration job). Depends on [`crate::catalogue`] and [`crate::store`].
+//! small catalogue, an acceleration job). Depends on [`crate::catalogue`] only.
 
 use crate::catalogue::Catalogue;
-use crate::store::unix_now;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Distinguishes the temporary directories of one test process.
+static NEXT_DIR: AtomicU64 = AtomicU64::new(0);
 
 /// A temporary directory removed on drop.
 pub(crate) struct TempDir(pub PathBuf);
@@ -13,7 +16,7 @@ impl TempDir {
         let p = std::env::temp_dir().join(format!(
             "ascent-repro-test-{tag}-{}-{}",
             std::process::id(),
-            unix_now()
+            NEXT_DIR.fetch_add(1, Ordering::Relaxed)
         ));
         let _ = std::fs::remove_dir_all(&p);
         std::fs::create_dir_all(&p).unwrap();
