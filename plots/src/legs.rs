@@ -191,9 +191,6 @@ pub fn control_curves(
     controls
 }
 
-/// Writes the trajectory figures of `flight` into `dir`: `altitude-velocity`, `time-histories`
-/// and `controls-energy` (`.svg` or `.png`). With the decision vector `x`, the guidance nodes
-
 #[cfg(test)]
 mod tests {
     use super::*;
