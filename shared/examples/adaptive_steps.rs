@@ -3,7 +3,7 @@
 //! under the adaptive integrator at one tolerance, and prints the steps, rejections and forced
 //! steps, and the 10-s windows with the most steps (with Mach, alpha and elevon there).
 //! `cargo run --release -p ascent-shared --example adaptive_steps -- X.json [SET] [TOL]`
-use ascent_shared::ascent::{AscentConfig, AscentProblem};
+mod common;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -11,17 +11,12 @@ fn main() {
         serde_json::from_str(&std::fs::read_to_string(&args[1]).expect("x file")).expect("x");
     let set = args.get(2).map_or("gamma-law", |s| s.as_str());
     let tol: f64 = args.get(3).map_or(1e-7, |s| s.parse().expect("tolerance"));
-    let j = serde_json::json!({
-        "phase": "acceleration",
-        "parameter_set": set,
-        "nodes": 8,
-        "constraints": { "q_max_pa": 95000.0, "qdot_max_w_m2": 8.0e6, "n_a_max_g": 1.0 },
-        "bounds": { "gamma_deg": [0.0, 30.0], "gamma_dot_deg_s": [-1.0, 1.0], "phi": [0.4, 1.0] },
-        "propagation": { "guidance_mode": "continuous", "integrator": "adaptive",
-            "adaptive": { "tolerance": tol, "max_step_s": 10.0, "sample_dt_s": 1e9 } },
-    });
-    let c: AscentConfig = serde_json::from_value(j).expect("config");
-    let p = AscentProblem::new(c).expect("problem");
+    let p = common::gamma_problem(
+        set,
+        serde_json::json!({ "guidance_mode": "continuous", "integrator": "adaptive",
+            "adaptive": { "tolerance": tol, "max_step_s": 10.0, "sample_dt_s": 1e9 } }),
+        serde_json::Value::Null,
+    );
     let t0 = std::time::Instant::now();
     let f = p.fly(&x).expect("flight");
     let wall = t0.elapsed().as_secs_f64();

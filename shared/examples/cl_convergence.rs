@@ -2,8 +2,9 @@
 //! problem of examples/jobs/acceleration-gamma.toml at several steps and prints fuel, q_max,
 //! Qdot_max, final h, flight time and the cost of one evaluation (fastest of 5).
 //! `cargo run --release -p ascent-shared --example cl_convergence -- X.json [gamma-law]`
-use ascent_shared::ascent::{AscentConfig, AscentProblem};
 use ascent_shared::objectives::raw_index;
+
+mod common;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -11,16 +12,11 @@ fn main() {
         serde_json::from_str(&std::fs::read_to_string(&args[1]).expect("x file")).expect("x");
     let set = args.get(2).map_or("gamma-law", |s| s.as_str());
     for dt in [0.2, 0.1, 0.05, 0.025, 0.0125] {
-        let j = serde_json::json!({
-            "phase": "acceleration",
-            "parameter_set": set,
-            "nodes": 8,
-            "constraints": { "q_max_pa": 95000.0, "qdot_max_w_m2": 8.0e6, "n_a_max_g": 1.0 },
-            "bounds": { "gamma_deg": [0.0, 30.0], "gamma_dot_deg_s": [-1.0, 1.0], "phi": [0.4, 1.0] },
-            "propagation": { "guidance_mode": "continuous", "integration_dt_s": dt, "guidance_dt_s": dt },
-        });
-        let c: AscentConfig = serde_json::from_value(j).expect("config");
-        let p = AscentProblem::new(c).unwrap();
+        let p = common::gamma_problem(
+            set,
+            serde_json::json!({ "guidance_mode": "continuous", "integration_dt_s": dt, "guidance_dt_s": dt }),
+            serde_json::Value::Null,
+        );
         // Cost: the fastest of 5 evaluations (the machine may be loaded).
         let mut ms = f64::INFINITY;
         let mut e = p.evaluate(&x).unwrap();

@@ -6,21 +6,16 @@
 //! scaled by it instead (a physical perturbation, to tell a sensitive flight from a step
 //! artefact).
 //! `cargo run --release -p ascent-shared --example step_divergence -- X.json [SET] [DT_A] [DT_B] [EVERY_S] [DENSITY_FACTOR]`
-use ascent_shared::ascent::{AscentConfig, AscentProblem};
 use ascent_shared::propagation::Sample;
 
+mod common;
+
 fn fly(x: &[f64], set: &str, dt: f64, density_factor: f64) -> Vec<Sample> {
-    let j = serde_json::json!({
-        "perturbation": { "density_factor": density_factor },
-        "phase": "acceleration",
-        "parameter_set": set,
-        "nodes": 8,
-        "constraints": { "q_max_pa": 95000.0, "qdot_max_w_m2": 8.0e6, "n_a_max_g": 1.0 },
-        "bounds": { "gamma_deg": [0.0, 30.0], "gamma_dot_deg_s": [-1.0, 1.0], "phi": [0.4, 1.0] },
-        "propagation": { "guidance_mode": "continuous", "integration_dt_s": dt, "guidance_dt_s": dt },
-    });
-    let c: AscentConfig = serde_json::from_value(j).expect("config");
-    let p = AscentProblem::new(c).expect("problem");
+    let p = common::gamma_problem(
+        set,
+        serde_json::json!({ "guidance_mode": "continuous", "integration_dt_s": dt, "guidance_dt_s": dt }),
+        serde_json::json!({ "density_factor": density_factor }),
+    );
     p.fly(x).expect("flight").samples().copied().collect()
 }
 
