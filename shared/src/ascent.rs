@@ -15,8 +15,9 @@ use crate::dynamics::{self, SphericalState, State};
 use crate::env::constants::{G0_M_S2, M0_TAKEOFF_KG, M_DRY_KG, ROCKET_ISP_S};
 use crate::env::relative_circular_speed_m_s;
 use crate::guidance::{
-    self, ControlParam, Guidance, GuidanceCommand, GuidanceInput, GuidanceMode, NodeLayout,
-    NodeValues, ParameterSet, Steering, ThrottleLimits, ThrustDirection, ThrustMagnitude,
+    self, ControlParam, Guidance, GuidanceCommand, GuidanceInput, GuidanceMode, MissionEvent,
+    MissionGuidance, MissionLeg, NodeGuidance, NodeLayout, NodeValues, ParameterSet, Steering,
+    ThrottleLimits, ThrustDirection, ThrustMagnitude,
 };
 use crate::objectives::{
     evaluate_track, ConstraintLimits, ObjectiveError, ObjectiveSet, ObjectiveSpec, RawObjectives,
@@ -25,8 +26,8 @@ use crate::objectives::{
 use crate::phase::Phase;
 use crate::problem::{Bounds, EvalError, Problem};
 use crate::propagation::{
-    AdaptiveConfig, Integrator, PropagationConfig, RecordMode, Sample, Simulator, StopConditions,
-    StopReason, Trajectory,
+    specific_energy_j_kg, AdaptiveConfig, Integrator, PropagationConfig, RecordMode, Sample,
+    Simulator, StopConditions, StopReason, Trajectory,
 };
 use crate::vehicle::ALPHA_MAX_DEG;
 use crate::vehicle::{AeroOptions, TvcMode};
@@ -292,6 +293,33 @@ fn default_tolerance(phase: Phase) -> TargetTolerance {
     }
 }
 
+/// The whole mission flown end to end (`[mission]` of a `phase = "mission"` configuration;
+/// issue #24). The three legs (take-off, acceleration, pull-up) are one propagation with one
+/// parameter set; leg k ends where the specific energy reaches its end energy, at its last node,
+/// which the next leg shares (same values, zero slope on both sides); the pull-up's engine stops
+/// once q falls below the cut-off, and the vehicle coasts to the orbit altitude. Two decision
+/// variables follow the node blocks: the pull-up's start energy and the cut-off q.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionSettings {
+    /// Bounds of the specific energy g0 h + V^2 / 2 at which the pull-up begins (the
+    /// acceleration leg ends), MJ/kg. Default [20, 27.5] (48 km at 6,260-7,350 m/s; the
+    /// thesis's pull-up starts at 48 km and 7,000 m/s, 24.97 MJ/kg).
+    pub pull_up_energy_mj_kg: [f64; 2],
+    /// Bounds of the dynamic pressure below which the engine stops for good in the pull-up,
+    /// Pa. Default [500, 20,000] (MODEL.md's reference pull-up: 2,500 Pa).
+    pub cutoff_q_pa: [f64; 2],
+}
+
+impl Default for MissionSettings {
+    fn default() -> Self {
+        Self {
+            pull_up_energy_mj_kg: [20.0, 27.5],
+            cutoff_q_pa: [500.0, 20_000.0],
+        }
+    }
+}
+
 /// Per-phase overrides for the mission problem (`[take_off]`, `[acceleration]`, `[pull_up]`).
 /// For the mission, the top-level settings apply to every phase and these tables override them
 /// (field by field for `bounds` and `initial_controls`).
@@ -344,6 +372,11 @@ pub struct AscentConfig {
     /// Model perturbations (verification re-flights; none by default).
     #[serde(skip_serializing_if = "Perturbation::is_default")]
     pub perturbation: Perturbation,
+    /// Mission only: fly the whole mission end to end (one propagation, shared boundary nodes,
+    /// the pull-up's start energy and the engine cut-off as decision variables). Absent: the
+    /// three phases chained with their fixed switching states.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mission: Option<MissionSettings>,
     /// Mission only: per-phase overrides.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub take_off: Option<PhaseOverride>,
@@ -370,6 +403,7 @@ impl Default for AscentConfig {
             propagation: PropagationSettings::default(),
             feasibility: FeasibilitySettings::default(),
             perturbation: Perturbation::default(),
+            mission: None,
             take_off: None,
             acceleration: None,
             pull_up: None,
@@ -741,6 +775,9 @@ pub struct FlownLeg {
 pub struct Flight {
     pub legs: Vec<FlownLeg>,
     pub evaluation: Evaluation,
+    /// The end-to-end mission's switches (leg starts and the engine cut-off), in time order;
+    /// empty otherwise.
+    pub events: Vec<MissionEvent>,
 }
 
 impl Flight {
@@ -763,6 +800,8 @@ pub struct AscentProblem {
     config: AscentConfig,
     phase: Phase,
     legs: Vec<Leg>,
+    /// The end-to-end mission's decision-vector plan (`[mission]`).
+    end_to_end: Option<EndToEnd>,
     bounds: Bounds,
     objectives: ObjectiveSet,
     spec: ObjectiveSpec,
@@ -976,6 +1015,118 @@ fn closed_loop_defaults(phase: Phase) -> ([f64; 2], [f64; 2]) {
     }
 }
 
+/// Decision-vector plan of the end-to-end mission ([`MissionSettings`]). Per leg, parameter by
+/// parameter (the set's order: E_hat, steering, magnitude, direction), the interior nodes and,
+/// for the take-off and the acceleration, the boundary node's values (its E_hat is the leg's
+/// end, 1); E_hat entries are fractions of the leg's E_hat range [E_hat_0, 1]. Then the
+/// pull-up's start energy (MJ/kg) and the cut-off q (Pa).
+#[derive(Debug, Clone)]
+struct EndToEnd {
+    /// Per leg: offset of its block and its number of interior nodes.
+    blocks: Vec<(usize, usize)>,
+    /// Index of the pull-up's start energy, MJ/kg.
+    e_index: usize,
+    /// Index of the cut-off dynamic pressure, Pa.
+    q_index: usize,
+}
+
+/// Largest interior-node E_hat of a leg that ends at a shared boundary node, as a fraction of
+/// the leg's range: interior nodes stay clear of the boundary node (nodes within
+/// [`guidance::E_HAT_DUPLICATE_TOL`] would be merged with it).
+const INTERIOR_E_HAT_MAX: f64 = 1.0 - 1e-6;
+
+/// Range of parameter block `j` of a leg's bounds.
+fn leg_param_range(leg: &Leg, j: usize) -> [f64; 2] {
+    let nf = leg.layout.n_free();
+    [leg.bounds_lower[j * nf], leg.bounds_upper[j * nf]]
+}
+
+impl EndToEnd {
+    /// The plan and its bounds for `legs` (same parameter set), or why not.
+    fn plan(legs: &[Leg], m: &MissionSettings) -> Result<(Self, Bounds), AscentError> {
+        let set = legs[0].layout.set;
+        if let Some(l) = legs.iter().find(|l| l.layout.set != set) {
+            return Err(AscentError::Invalid(format!(
+                "mission: every leg flies one parameter set so that the boundary nodes are \
+                 shared; {} has {}, take-off {}",
+                phase_name(l.phase),
+                l.layout.set.name(),
+                set.name()
+            )));
+        }
+        let np = set.n_params();
+        let mut lower = Vec::new();
+        let mut upper = Vec::new();
+        let mut blocks = Vec::new();
+        let last = legs.len() - 1;
+        for (k, leg) in legs.iter().enumerate() {
+            let n = leg.layout.n_nodes;
+            let interior = if k < last { n - 2 } else { n - 1 };
+            blocks.push((lower.len(), interior));
+            for j in 0..np {
+                if j == 0 {
+                    lower.extend(std::iter::repeat_n(0.0, interior));
+                    upper.extend(std::iter::repeat_n(1.0, interior));
+                    continue;
+                }
+                let r = leg_param_range(leg, j);
+                lower.extend(std::iter::repeat_n(r[0], interior));
+                upper.extend(std::iter::repeat_n(r[1], interior));
+                if k < last {
+                    let r2 = leg_param_range(&legs[k + 1], j);
+                    let (lo, hi) = (r[0].max(r2[0]), r[1].min(r2[1]));
+                    if lo > hi {
+                        return Err(AscentError::Invalid(format!(
+                            "mission: the {} and {} ranges of {:?} do not overlap, so their \
+                             shared boundary node has no value",
+                            phase_name(leg.phase),
+                            phase_name(legs[k + 1].phase),
+                            set.params()[j]
+                        )));
+                    }
+                    lower.push(lo);
+                    upper.push(hi);
+                }
+            }
+        }
+        let check = |name: &str, r: [f64; 2], ok: bool| -> Result<(), AscentError> {
+            if r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] && ok {
+                Ok(())
+            } else {
+                Err(AscentError::Invalid(format!(
+                    "mission.{name} = [{}, {}] must be finite with lower <= upper{}",
+                    r[0],
+                    r[1],
+                    if name == "cutoff_q_pa" {
+                        " and lower > 0"
+                    } else {
+                        ", above the take-off's end energy and below the orbit's"
+                    }
+                )))
+            }
+        };
+        let e_to = legs[0].e_final() / 1e6;
+        let e_orb = legs[last].e_final() / 1e6;
+        let pe = m.pull_up_energy_mj_kg;
+        check("pull_up_energy_mj_kg", pe, pe[0] > e_to && pe[1] < e_orb)?;
+        check("cutoff_q_pa", m.cutoff_q_pa, m.cutoff_q_pa[0] > 0.0)?;
+        let e_index = lower.len();
+        lower.push(pe[0]);
+        upper.push(pe[1]);
+        let q_index = lower.len();
+        lower.push(m.cutoff_q_pa[0]);
+        upper.push(m.cutoff_q_pa[1]);
+        Ok((
+            Self {
+                blocks,
+                e_index,
+                q_index,
+            },
+            Bounds { lower, upper },
+        ))
+    }
+}
+
 impl AscentProblem {
     /// Builds and validates a problem.
     pub fn new(config: AscentConfig) -> Result<Self, AscentError> {
@@ -1052,9 +1203,33 @@ impl AscentProblem {
                     .into(),
             ));
         }
-        let bounds = Bounds {
-            lower: legs.iter().flat_map(|l| l.bounds_lower.clone()).collect(),
-            upper: legs.iter().flat_map(|l| l.bounds_upper.clone()).collect(),
+        if c.mission.is_some() && phase != Phase::Mission {
+            return Err(AscentError::Invalid(
+                "the [mission] table is for phase = mission".into(),
+            ));
+        }
+        let mut end_to_end = None;
+        let bounds = match (phase, &c.mission) {
+            (Phase::Mission, Some(m)) => {
+                let e_hat_given = c.bounds.e_hat.is_some()
+                    || [&c.take_off, &c.acceleration, &c.pull_up]
+                        .iter()
+                        .any(|o| o.as_ref().is_some_and(|o| o.bounds.e_hat.is_some()));
+                if e_hat_given {
+                    return Err(AscentError::Invalid(
+                        "bounds.e_hat: the end-to-end mission's node positions are fractions of \
+                         each leg's E_hat range in [0, 1]; leave bounds.e_hat out"
+                            .into(),
+                    ));
+                }
+                let (plan, b) = EndToEnd::plan(&legs, m)?;
+                end_to_end = Some(plan);
+                b
+            }
+            _ => Bounds {
+                lower: legs.iter().flat_map(|l| l.bounds_lower.clone()).collect(),
+                upper: legs.iter().flat_map(|l| l.bounds_upper.clone()).collect(),
+            },
         };
         bounds
             .validate()
@@ -1147,6 +1322,7 @@ impl AscentProblem {
         Ok(Self {
             phase,
             legs,
+            end_to_end,
             bounds,
             objectives,
             spec,
@@ -1210,8 +1386,10 @@ impl AscentProblem {
     /// Flies a decision vector and returns the trajectories and the evaluation.
     pub fn fly(&self, x: &[f64]) -> Result<Flight, EvalError> {
         guarded(|| {
-            let flown = self.run_legs(x, &self.sim, &mut |_| {})?;
-            Ok(self.finish(flown, false))
+            let (flown, events) = self.run_legs(x, &self.sim, &mut |_| {})?;
+            let mut f = self.finish(flown, false);
+            f.events = events;
+            Ok(f)
         })
     }
 
@@ -1225,8 +1403,11 @@ impl AscentProblem {
         x: &[f64],
         sim: &Simulator,
         observer: &mut dyn FnMut(&Sample),
-    ) -> Result<Vec<FlownLeg>, EvalError> {
+    ) -> Result<(Vec<FlownLeg>, Vec<MissionEvent>), EvalError> {
         self.bounds.check(x)?;
+        if let Some(plan) = &self.end_to_end {
+            return self.run_end_to_end(plan, x, sim, observer);
+        }
         let mut flown = Vec::with_capacity(self.legs.len());
         let mut state: Option<State> = None;
         for leg in &self.legs {
@@ -1278,7 +1459,129 @@ impl AscentProblem {
                 break;
             }
         }
-        Ok(flown)
+        Ok((flown, Vec::new()))
+    }
+
+    /// The end-to-end mission: the legs' node guidances from `x` by `plan`, flown as one
+    /// propagation ([`MissionGuidance`]) to the orbit altitude, or to the apex (gamma < 0 once
+    /// the pull-up has begun).
+    fn run_end_to_end(
+        &self,
+        plan: &EndToEnd,
+        x: &[f64],
+        sim: &Simulator,
+        observer: &mut dyn FnMut(&Sample),
+    ) -> Result<(Vec<FlownLeg>, Vec<MissionEvent>), EvalError> {
+        let last = self.legs.len() - 1;
+        let e_sw = x[plan.e_index] * 1e6;
+        let ends: Vec<f64> = (0..self.legs.len())
+            .map(|k| match k {
+                0 => self.legs[0].e_final(),
+                k if k == last => self.legs[last].e_final(),
+                _ => e_sw,
+            })
+            .collect();
+        let start = self.legs[0].initial_state();
+        let sph = dynamics::to_spherical(&start);
+        let mut e_start = specific_energy_j_kg(sph.alt_m, sph.vel_m_s);
+        let mut legs = Vec::with_capacity(self.legs.len());
+        // Values of the boundary node the next leg starts from (steering, magnitude, direction).
+        let mut boundary: Option<[f64; 3]> = None;
+        for (k, leg) in self.legs.iter().enumerate() {
+            let set = leg.layout.set;
+            let params = set.params();
+            let np = params.len();
+            let (offset, interior) = plan.blocks[k];
+            let nf = leg.layout.n_free();
+            let e_hat0 = e_start / ends[k];
+            let shared_end = k < last;
+            let span = if shared_end { INTERIOR_E_HAT_MAX } else { 1.0 };
+            let mut xs = Vec::with_capacity(leg.layout.dim());
+            let mut pos = offset;
+            let mut end_values = [leg.alpha0_rad, leg.magnitude0, leg.direction0];
+            for (j, p) in params.iter().enumerate() {
+                for i in 0..interior {
+                    let v = x[pos + i];
+                    xs.push(if j == 0 {
+                        e_hat0 + (1.0 - e_hat0) * v * span
+                    } else {
+                        v
+                    });
+                }
+                pos += interior;
+                if shared_end {
+                    if j == 0 {
+                        xs.push(1.0);
+                    } else {
+                        let v = x[pos];
+                        pos += 1;
+                        xs.push(v);
+                        match p {
+                            ControlParam::Alpha | ControlParam::Gamma | ControlParam::GammaDot => {
+                                end_values[0] = v
+                            }
+                            ControlParam::Phi | ControlParam::ThrottleFactor => end_values[1] = v,
+                            ControlParam::EpsT | ControlParam::Ftvc => end_values[2] = v,
+                            ControlParam::EHat => {}
+                        }
+                    }
+                }
+            }
+            debug_assert_eq!(xs.len(), nf * np);
+            let initial = match boundary {
+                Some([steer, mag, dir]) => NodeValues {
+                    e_hat: e_hat0,
+                    alpha_rad: steer,
+                    magnitude: mag,
+                    direction: dir,
+                },
+                None => NodeValues {
+                    e_hat: e_hat0,
+                    alpha_rad: match set.steering {
+                        Steering::Alpha => leg.alpha0_rad,
+                        Steering::Gamma => leg.steer0.unwrap_or(sph.gamma_rad),
+                        Steering::GammaDot => leg.steer0.unwrap_or(0.0),
+                    },
+                    magnitude: leg.magnitude0,
+                    direction: leg.direction0,
+                },
+            };
+            let mut g: NodeGuidance = leg
+                .layout
+                .decode_with(&xs, &initial, leg.limits)
+                .map_err(|e| EvalError::Failed(format!("{}: {e}", phase_name(leg.phase))))?
+                .with_steering(
+                    leg.alpha0_rad
+                        .clamp(leg.steer_alpha_rad[0], leg.steer_alpha_rad[1]),
+                    leg.steer_alpha_rad[0],
+                    leg.steer_alpha_rad[1],
+                );
+            let first = k > 0;
+            g.alpha = g.alpha.with_flat_ends(first, shared_end);
+            g.magnitude = g.magnitude.with_flat_ends(first, shared_end);
+            g.direction = g.direction.with_flat_ends(first, shared_end);
+            legs.push(MissionLeg {
+                guidance: g,
+                e_end_j_kg: ends[k],
+                fixed_ftvc: leg.fixed_ftvc,
+            });
+            boundary = Some(end_values);
+            e_start = ends[k];
+        }
+        let mut guidance = MissionGuidance::new(legs, x[plan.q_index]);
+        let mut stop = Phase::Mission.stop_conditions();
+        stop.e_final_j_kg = self.legs[last].e_final();
+        stop.target_alt_m = Some(self.legs[last].target.alt_m);
+        stop.gamma_check_arm_vel_m_s = 0.0;
+        stop.gamma_check_arm_e_j_kg = e_sw;
+        let traj = sim.propagate_observed_track(&start, &mut guidance, &stop, observer);
+        Ok((
+            vec![FlownLeg {
+                phase: Phase::Mission,
+                trajectory: traj,
+            }],
+            guidance.events,
+        ))
     }
 
     /// Flies the reference guidance of MODEL.md for this problem's phase
@@ -1302,7 +1605,7 @@ impl AscentProblem {
     /// [`AscentProblem::fly`], without storing the trajectory).
     pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation, EvalError> {
         let mut acc = TrackAccumulator::new(&self.spec);
-        let legs = self.run_legs(x, &self.sim_fast, &mut |s| acc.push(track_point(s)))?;
+        let (legs, _) = self.run_legs(x, &self.sim_fast, &mut |s| acc.push(track_point(s)))?;
         let raw = acc.finish(self.extras(&legs));
         Ok(self.evaluation(&legs, false, raw))
     }
@@ -1323,7 +1626,11 @@ impl AscentProblem {
             .map(track_point);
         let raw = evaluate_track(points, &self.spec, self.extras(&legs));
         let evaluation = self.evaluation(&legs, reference, raw);
-        Flight { legs, evaluation }
+        Flight {
+            legs,
+            evaluation,
+            events: Vec::new(),
+        }
     }
 
     /// Why a flight is not feasible (empty when it is): the one definition of feasible.
@@ -1334,7 +1641,7 @@ impl AscentProblem {
         raw: &RawObjectives,
     ) -> Vec<String> {
         let mut why = Vec::new();
-        if reference && self.phase == Phase::Mission {
+        if (reference || self.end_to_end.is_some()) && self.phase == Phase::Mission {
             // One merged reference flight: it must end at the orbit altitude.
             if let Some(l) = legs.last() {
                 let mut leg = self.legs[self.legs.len() - 1].clone();

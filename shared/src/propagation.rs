@@ -165,12 +165,25 @@ pub struct StopConditions {
     pub stop_on_gamma_negative: bool,
     /// The gamma < 0 check is armed only once the velocity has reached this value, m/s.
     pub gamma_check_arm_vel_m_s: f64,
+    /// ... and the specific energy g0 h + V^2 / 2 this value, J/kg (the whole mission: the
+    /// pull-up's start energy; default -infinity).
+    pub gamma_check_arm_e_j_kg: f64,
     /// Runway model: while h <= 0 and the net upward force is negative, the vehicle rolls with
     /// h = 0, gamma = 0 (MODEL.md take-off); a crash is declared only after lift-off.
     pub runway: bool,
     /// Altitude the vehicle must have exceeded before touching the ground counts as a crash
     /// (with `runway`), m.
     pub liftoff_clearance_m: f64,
+}
+
+impl StopConditions {
+    /// Whether the gamma < 0 check arms at altitude `alt_m` and velocity `vel_m_s`.
+    #[inline]
+    pub fn arms_gamma_check(&self, alt_m: f64, vel_m_s: f64) -> bool {
+        vel_m_s >= self.gamma_check_arm_vel_m_s
+            && (self.gamma_check_arm_e_j_kg == f64::NEG_INFINITY
+                || specific_energy_j_kg(alt_m, vel_m_s) >= self.gamma_check_arm_e_j_kg)
+    }
 }
 
 impl Default for StopConditions {
@@ -186,6 +199,7 @@ impl Default for StopConditions {
             dry_mass_kg: M_DRY_KG,
             stop_on_gamma_negative: false,
             gamma_check_arm_vel_m_s: 0.0,
+            gamma_check_arm_e_j_kg: f64::NEG_INFINITY,
             runway: false,
             liftoff_clearance_m: 1.0,
         }
@@ -833,7 +847,7 @@ impl Simulator {
                 if !flags.airborne && kin.alt_m > stop.liftoff_clearance_m {
                     flags.airborne = true;
                 }
-                if !flags.gamma_armed && kin.vel_m_s >= stop.gamma_check_arm_vel_m_s {
+                if !flags.gamma_armed && stop.arms_gamma_check(kin.alt_m, kin.vel_m_s) {
                     flags.gamma_armed = true;
                 }
                 if held.residual_moment_nm.abs() > UNTRIMMED_MOMENT_NM {
@@ -1280,7 +1294,7 @@ impl Simulator {
         let mut flags = Flags {
             on_ground: false,
             airborne: !stop.runway || kin0.alt_m > stop.liftoff_clearance_m,
-            gamma_armed: kin0.vel_m_s >= stop.gamma_check_arm_vel_m_s,
+            gamma_armed: stop.arms_gamma_check(kin0.alt_m, kin0.vel_m_s),
         };
         if stop.runway && kin0.alt_m <= 1e-6 {
             y = project_to_runway(&y);

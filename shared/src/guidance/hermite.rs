@@ -84,6 +84,21 @@ impl MonotoneHermite {
         Ok(Self { xs, ys, ms })
     }
 
+    /// The same interpolant with zero slope at the first and/or the last node: a boundary node
+    /// shared by two consecutive legs of the mission then has the same (zero) derivative on both
+    /// sides (thesis section 8.2: "fixed derivative values" at the phase boundaries). A zero
+    /// end slope keeps the interpolant monotone (Fritsch and Carlson's region contains it).
+    pub fn with_flat_ends(mut self, first: bool, last: bool) -> Self {
+        let n = self.ms.len();
+        if first && n > 0 {
+            self.ms[0] = 0.0;
+        }
+        if last && n > 0 {
+            self.ms[n - 1] = 0.0;
+        }
+        self
+    }
+
     /// Node abscissae.
     pub fn xs(&self) -> &[f64] {
         &self.xs

@@ -9,11 +9,13 @@
 
 pub mod closed_loop;
 pub mod hermite;
+pub mod mission;
 pub mod reference;
 pub mod throttle;
 
 pub use closed_loop::{NodeSteering, Steering};
 pub use hermite::MonotoneHermite;
+pub use mission::{MissionEvent, MissionGuidance, MissionLeg};
 pub use throttle::{ThrottleLaw, ThrottleLimits};
 
 use crate::dynamics::SphericalState;

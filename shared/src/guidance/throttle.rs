@@ -109,6 +109,16 @@ impl ThrottleLaw {
         }
     }
 
+    /// Takes over the integrator states of `other` (hold mode; the mission's next leg continues
+    /// the previous leg's law), keeping this law's limits.
+    pub fn carry_state_from(&mut self, other: &ThrottleLaw) {
+        self.int_q_pa_s = other.int_q_pa_s;
+        self.int_qdot_j_m2 = other.int_qdot_j_m2;
+        self.int_na_g_s = other.int_na_g_s;
+        self.active = other.active;
+        self.last_thrust_cmd_n = other.last_thrust_cmd_n;
+    }
+
     /// Commanded thrusts `(T_c,q, T_c,Qdot, T_c,n)` of Eq 4.36, 4.38, 4.40 with the current
     /// integrals; a non-finite value (e.g. in vacuum) is reported as +infinity (not binding).
     pub fn commanded_thrusts(&self, u: &GuidanceInput<'_>) -> [f64; 3] {

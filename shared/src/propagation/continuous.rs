@@ -213,7 +213,7 @@ impl Simulator {
             if !flags.airborne && kin.alt_m > stop.liftoff_clearance_m {
                 flags.airborne = true;
             }
-            if !flags.gamma_armed && kin.vel_m_s >= stop.gamma_check_arm_vel_m_s {
+            if !flags.gamma_armed && stop.arms_gamma_check(kin.alt_m, kin.vel_m_s) {
                 flags.gamma_armed = true;
             }
             if held_k1.residual_moment_nm.abs() > UNTRIMMED_MOMENT_NM {
