@@ -354,8 +354,15 @@ pub struct AscentConfig {
     /// F_TVC held constant when the parameter set has no TVC parameter (TVC-S2 of Table 7.4).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fixed_ftvc: Option<f64>,
-    /// Path constraints (section 5.3.3), also used by the throttle law.
+    /// Path constraints (section 5.3.3), also used by the throttle law unless `law_limits`
+    /// is given.
     pub constraints: ConstraintLimits,
+    /// The limits the throttle law (Eq 4.36-4.40) aims at, when they should differ from the
+    /// path constraints that the penalties and `feasible` measure: e.g. 2 % below them, so that
+    /// a law riding its limit keeps a margin to the constraint (docs/results/na-floor). Absent:
+    /// `constraints`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub law_limits: Option<ConstraintLimits>,
     /// Objective expressions (see [`crate::objectives::RAW_NAMES`]). Absent = phase default
     /// (Tables 7.12, 7.14, 7.16).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -404,6 +411,7 @@ impl Default for AscentConfig {
             feasibility: FeasibilitySettings::default(),
             perturbation: Perturbation::default(),
             mission: None,
+            law_limits: None,
             take_off: None,
             acceleration: None,
             pull_up: None,
@@ -1151,7 +1159,7 @@ impl AscentProblem {
                     ov.fixed_ftvc.or(c.fixed_ftvc),
                     if p == Phase::TakeOff { start } else { None },
                     if p == Phase::PullUp { c.target } else { None },
-                    c.constraints,
+                    c.law_limits.unwrap_or(c.constraints),
                     offset,
                 )?;
                 offset += leg.layout.dim();
@@ -1173,7 +1181,7 @@ impl AscentProblem {
                 c.fixed_ftvc,
                 c.initial_state,
                 c.target,
-                c.constraints,
+                c.law_limits.unwrap_or(c.constraints),
                 0,
             )?;
             let mut tol = default_tolerance(phase);
@@ -1269,6 +1277,18 @@ impl AscentProblem {
             ("constraints.q_max_pa", c.constraints.q_max_pa),
             ("constraints.qdot_max_w_m2", c.constraints.qdot_max_w_m2),
             ("constraints.n_a_max_g", c.constraints.n_a_max_g),
+            (
+                "law_limits.q_max_pa",
+                c.law_limits.map_or(1.0, |l| l.q_max_pa),
+            ),
+            (
+                "law_limits.qdot_max_w_m2",
+                c.law_limits.map_or(1.0, |l| l.qdot_max_w_m2),
+            ),
+            (
+                "law_limits.n_a_max_g",
+                c.law_limits.map_or(1.0, |l| l.n_a_max_g),
+            ),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(AscentError::Invalid(format!("{k} = {v} must be positive")));
