@@ -234,3 +234,47 @@ fn end_to_end_evaluation_matches_its_flight() {
     assert!(!f.evaluation.feasible);
     assert!(!f.evaluation.infeasible_reasons.is_empty());
 }
+
+/// `law_limits`: the throttle law aims at its own limits while the penalties measure the
+/// constraints. An acceleration flight of the gamma-law at gamma_c = 2 deg (hold mode, 600 s)
+/// rides the law's q limit: with the law at 40 kPa its peak q is within 17.5 % of 40 kPa
+/// (44.6 kPa: the law's integral terms overshoot), below the 95 kPa constraint (p_q = 0), while with the law at the
+/// constraint its peak q is above 50 kPa (54 kPa); `law_limits` equal to `constraints` flies the same
+/// bits as none.
+#[test]
+fn law_limits_move_the_throttle_law_not_the_constraints() {
+    let fly = |law: serde_json::Value| {
+        let mut j = serde_json::json!({
+            "phase": "acceleration",
+            "parameter_set": "gamma-law",
+            "nodes": 4,
+            "bounds": { "gamma_deg": [0.0, 30.0], "phi": [0.4, 1.0] },
+            "propagation": { "max_time_s": 600.0 },
+        });
+        if !law.is_null() {
+            j["law_limits"] = law;
+        }
+        let c: AscentConfig = serde_json::from_value(j).unwrap();
+        let p = AscentProblem::new(c).unwrap();
+        let x = [0.2, 0.5, 0.9].into_iter().chain([2.0, 2.0, 2.0].map(deg));
+        p.fly(&x.collect::<Vec<_>>())
+            .unwrap()
+            .evaluation
+            .raw_objectives()
+    };
+    let none = fly(serde_json::Value::Null);
+    let same =
+        fly(serde_json::json!({ "q_max_pa": 95000.0, "qdot_max_w_m2": 8.0e6, "n_a_max_g": 1.0 }));
+    assert_eq!(none.to_vec(), same.to_vec());
+    let low =
+        fly(serde_json::json!({ "q_max_pa": 40000.0, "qdot_max_w_m2": 8.0e6, "n_a_max_g": 1.0 }));
+    assert!(none.max_q_pa > 50_000.0, "{}", none.max_q_pa);
+    assert!(
+        low.max_q_pa < 47_000.0 && low.max_q_pa > 30_000.0,
+        "{}",
+        low.max_q_pa
+    );
+    assert_eq!(low.p_q, 0.0);
+    let e = mission(serde_json::json!({ "law_limits": { "q_max_pa": -1.0 } })).unwrap_err();
+    assert!(e.contains("law_limits.q_max_pa"), "{e}");
+}
