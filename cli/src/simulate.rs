@@ -130,9 +130,21 @@ pub fn run_atmosphere(a: AtmosphereArgs) -> Result<()> {
     Ok(())
 }
 
-/// Parses a decision vector: a JSON array, or numbers separated by whitespace and/or commas.
+/// Parses a decision vector: a JSON array, a JSON object with the vector under `x` (the
+/// `best.json` that `ascent result --out` writes), or numbers separated by whitespace and/or
+/// commas.
 pub fn parse_vector(text: &str) -> Result<Vec<f64>> {
     let t = text.trim();
+    if t.starts_with('{') {
+        let v: serde_json::Value =
+            serde_json::from_str(t).context("decision vector file is not valid JSON")?;
+        let x = v.get("x").ok_or_else(|| {
+            anyhow!("the JSON object has no `x` (the decision vector, as in best.json)")
+        })?;
+        let v: Vec<f64> = serde_json::from_value(x.clone())
+            .context("`x` of the JSON object is not an array of numbers")?;
+        return Ok(v);
+    }
     if t.starts_with('[') {
         let v: Vec<f64> =
             serde_json::from_str(t).context("decision vector is not a JSON array of numbers")?;
@@ -432,8 +444,40 @@ pub(crate) fn summary_json(
         "composed_objectives": composed,
         "raw": rawmap,
         "legs": legs,
+        "events": mission_events(flight),
         "samples": samples.len(),
     })
+}
+
+/// The end-to-end mission's switches (`[mission]`): `{ t_s, event, alt_m, vel_m_s }` with
+/// event `acceleration` / `pull-up` (the leg that begins) or `engine cut-off`; empty otherwise.
+fn mission_events(flight: &Flight) -> Vec<serde_json::Value> {
+    let samples: Vec<_> = flight.samples().collect();
+    flight
+        .events
+        .iter()
+        .map(|e| {
+            let s = samples
+                .iter()
+                .find(|s| s.t_s >= e.t_s - 1e-9)
+                .or(samples.last());
+            serde_json::json!({
+                "t_s": e.t_s,
+                "event": mission_event_name(e.what),
+                "alt_m": s.map(|s| s.alt_m),
+                "vel_m_s": s.map(|s| s.vel_m_s),
+            })
+        })
+        .collect()
+}
+
+fn mission_event_name(what: usize) -> &'static str {
+    match what {
+        1 => "acceleration",
+        2 => "pull-up",
+        usize::MAX => "engine cut-off",
+        _ => "leg",
+    }
 }
 
 fn print_human(problem: &AscentProblem, flight: &Flight, reference: bool, wall_ms: f64) {
@@ -463,6 +507,15 @@ fn print_human(problem: &AscentProblem, flight: &Flight, reference: bool, wall_m
             f.mass_kg
         );
     }
+    for e in mission_events(flight) {
+        println!(
+            "  {:<14} at t {:>8.1} s  h {:>9.0} m  V {:>7.1} m/s",
+            e["event"].as_str().unwrap_or(""),
+            e["t_s"].as_f64().unwrap_or(f64::NAN),
+            e["alt_m"].as_f64().unwrap_or(f64::NAN),
+            e["vel_m_s"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
     println!(
         "  fuel {:.0} kg, max q {:.0} Pa, max Qdot {:.0} kW/m2, max n_a {:.3} g, untrimmed {:.1} s",
         fuel_kg(flight),
@@ -473,8 +526,10 @@ fn print_human(problem: &AscentProblem, flight: &Flight, reference: bool, wall_m
     );
     if matches!(problem.phase(), Phase::PullUp | Phase::Mission) {
         println!(
-            "  payload {:.0} kg (circularisation dV {:.1} m/s at 408 km)",
-            r.payload_kg, r.dv_circ_m_s
+            "  payload {:.0} kg (circularisation dV {:.1} m/s at {:.0} km)",
+            r.payload_kg,
+            r.dv_circ_m_s,
+            problem.config().target.map_or(408_000.0, |t| t.alt_m) / 1e3
         );
     }
     let fs: Vec<String> = r

@@ -198,3 +198,65 @@ fn simulate_x_with_job_config() {
     assert_eq!(v["guidance"], "decision-vector");
     assert!(v["objectives"]["f4"].as_f64().is_some_and(f64::is_finite));
 }
+
+/// The end-to-end mission of examples/jobs/mission.toml re-flown from a `best.json`-shaped
+/// object (`{"x": [...]}`, what `ascent result --out` writes): one `mission` leg, the switches
+/// listed in time order (the acceleration begins at the take-off's end energy, 350 m and
+/// 220 m/s: within 1 % of 27.6 kJ/kg), and an object without `x` is a clear error.
+#[test]
+fn simulate_end_to_end_mission_from_best_json() {
+    let d = |v: f64| v.to_radians();
+    let mut x = vec![0.33, 0.66, d(10.0), d(12.0), d(10.0)];
+    x.extend([0.01, 0.05, 0.15, 0.3, 0.6, 0.9]);
+    x.extend([5.0, 2.0, 1.0, 0.5, 0.5, 1.0, 2.0].map(d));
+    x.extend([0.1, 0.3, 0.5, 0.7, 1.0]);
+    x.extend([10.0, 20.0, 20.0, 15.0, 5.0].map(d));
+    x.extend([20.5, 2500.0]);
+    let best = tmp("best.json");
+    std::fs::write(
+        &best,
+        serde_json::json!({ "x": x, "f": [0.0, 0.0] }).to_string(),
+    )
+    .unwrap();
+    let summary = tmp("mission_summary.json");
+    let job = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/jobs/mission.toml");
+    let out = ascent()
+        .args(["simulate", "--phase", "mission", "--config", job, "--x"])
+        .arg(&best)
+        .arg("--summary-json")
+        .arg(&summary)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(v["legs"].as_array().unwrap().len(), 1);
+    assert_eq!(v["legs"][0]["phase"], "mission");
+    let ev = v["events"].as_array().unwrap();
+    assert!(!ev.is_empty(), "{v}");
+    assert_eq!(ev[0]["event"], "acceleration");
+    let t: Vec<f64> = ev.iter().map(|e| e["t_s"].as_f64().unwrap()).collect();
+    assert!(t.windows(2).all(|w| w[0] < w[1]), "{t:?}");
+    let (h, vel) = (
+        ev[0]["alt_m"].as_f64().unwrap(),
+        ev[0]["vel_m_s"].as_f64().unwrap(),
+    );
+    let e = 9.80665 * h + 0.5 * vel * vel;
+    let e_to = 9.80665 * 350.0 + 0.5 * 220.0 * 220.0;
+    assert!((e / e_to - 1.0).abs() < 0.01, "h {h} V {vel}");
+    assert!(v["payload_kg"].as_f64().is_some());
+
+    std::fs::write(&best, "{\"f\": [0.0]}").unwrap();
+    let out = ascent()
+        .args(["simulate", "--phase", "mission", "--config", job, "--x"])
+        .arg(&best)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no `x`"), "{err}");
+}
