@@ -12,9 +12,16 @@
 //! `c_x_y` is the matrix that maps components in frame `y` to components in frame `x`
 //! (`v_x = c_x_y * v_y`), as in the thesis's `C_{x,y}`.
 
-use crate::env::constants::{MU_M3_S2, OMEGA_E_RAD_S, R_E_M};
+use crate::env::constants::{G0_M_S2, MU_M3_S2, OMEGA_E_RAD_S, R_E_M};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
+
+/// E = g0 h + V^2 / 2 (Eq 4.41 with g = g0, V relative), J/kg: the energy that E_hat
+/// normalises (guidance, stop conditions, the mission's leg switches).
+#[inline]
+pub fn specific_energy_j_kg(alt_m: f64, vel_m_s: f64) -> f64 {
+    G0_M_S2 * alt_m + 0.5 * vel_m_s * vel_m_s
+}
 
 /// Inertial Cartesian state (thesis section 6.3.1: position, velocity, mass, heat load).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -369,8 +376,7 @@ pub fn inertial_force_sc(
 #[inline]
 pub fn axial_load_g(f: &BodyForces, mass_kg: f64) -> f64 {
     let (sa, ca) = f.alpha_rad.sin_cos();
-    (f.thrust_n * f.eps_t_rad.cos() - f.drag_n * ca + f.lift_n * sa)
-        / (mass_kg * crate::env::constants::G0_M_S2)
+    (f.thrust_n * f.eps_t_rad.cos() - f.drag_n * ca + f.lift_n * sa) / (mass_kg * G0_M_S2)
 }
 
 /// Time derivative of a [`State`] (Eq 4.23-4.24 plus mass flow and heat rate).

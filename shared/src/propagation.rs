@@ -80,11 +80,7 @@ pub fn continuous_revision_affects(revision: u32, parameter_set: &str) -> bool {
 /// is reached at this rate, untrimmed meanwhile. Hold mode has no actuator model.
 pub const ELEVON_RATE_DEG_S: f64 = 20.0;
 
-/// E = g0 h + V^2 / 2 (Eq 4.41 with g = g0, V relative), J/kg.
-#[inline]
-pub fn specific_energy_j_kg(alt_m: f64, vel_m_s: f64) -> f64 {
-    G0_M_S2 * alt_m + 0.5 * vel_m_s * vel_m_s
-}
+pub use crate::dynamics::specific_energy_j_kg;
 
 /// Which guidance steps are stored in [`Trajectory::samples`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

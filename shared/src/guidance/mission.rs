@@ -20,7 +20,7 @@
 //!   [`Guidance::continuous_latch_event`]).
 
 use super::{Guidance, GuidanceCommand, GuidanceInput, NodeGuidance, ThrottleCommand};
-use crate::propagation::specific_energy_j_kg;
+use crate::dynamics::specific_energy_j_kg;
 use crate::vehicle::TvcMode;
 
 /// Time constant of the angle of attack's decay to 0 after the engine cut-off, s (the elevon,
