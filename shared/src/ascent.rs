@@ -309,6 +309,15 @@ pub struct MissionSettings {
     /// Bounds of the dynamic pressure below which the engine stops for good in the pull-up,
     /// Pa. Default [500, 20,000] (MODEL.md's reference pull-up: 2,500 Pa).
     pub cutoff_q_pa: [f64; 2],
+    /// Absent (default): a direct ascent, the coast must reach the orbit altitude, where one
+    /// burn circularises. Given, m: the coast may also end at its apex at or above this
+    /// altitude, from where a Hohmann-type transfer (two rocket burns: at the apex, and
+    /// circularisation at the orbit altitude; [`crate::objectives::circularisation_delta_v_m_s`])
+    /// reaches the orbit, as the chained reference does (apex 148.6 km). f7 then measures the
+    /// apex's shortfall below this floor. 120 km (the entry-interface altitude, above which
+    /// the coast's drag is negligible) is the example's value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transfer_min_apex_m: Option<f64>,
 }
 
 impl Default for MissionSettings {
@@ -316,6 +325,7 @@ impl Default for MissionSettings {
         Self {
             pull_up_energy_mj_kg: [20.0, 27.5],
             cutoff_q_pa: [500.0, 20_000.0],
+            transfer_min_apex_m: None,
         }
     }
 }
@@ -551,12 +561,18 @@ fn spec_for(phase: Phase, target: TargetState, limits: ConstraintLimits) -> Obje
         m0_norm_kg: M0_TAKEOFF_KG,
         m_dry_kg: M_DRY_KG,
         rocket_isp_s: ROCKET_ISP_S,
-        orbit_alt_m: ISS_ALT_M,
+        // The pull-up's and the mission's target altitude is the orbit's (e.g. the 120 km
+        // variant); the take-off and acceleration measure the payload to the ISS orbit.
+        orbit_alt_m: match phase {
+            Phase::PullUp | Phase::Mission => target.alt_m,
+            Phase::TakeOff | Phase::Acceleration => ISS_ALT_M,
+        },
         // Eq 5.37 is meant for the atmospheric acceleration phase only (section 5.3.4).
         gamma_rate_penalty: phase == Phase::Acceleration,
         limits,
         no_flight_e_hat: 0.1,
         no_flight_k: 1000.0,
+        apex_floor_m: None,
     }
 }
 
@@ -1248,7 +1264,19 @@ impl AscentProblem {
             None => ObjectiveSet::parse(defaults.objectives)?,
         };
         let last = legs.last().map(|l| l.target).unwrap_or(defaults.target);
-        let spec = spec_for(phase, last, c.constraints);
+        let mut spec = spec_for(phase, last, c.constraints);
+        if let Some(m) = c.mission.as_ref().filter(|_| phase == Phase::Mission) {
+            if let Some(floor) = m.transfer_min_apex_m {
+                if !(floor.is_finite() && floor > 0.0 && floor <= last.alt_m) {
+                    return Err(AscentError::Invalid(format!(
+                        "mission.transfer_min_apex_m = {floor} must be positive and at most \
+                         the orbit altitude ({} m)",
+                        last.alt_m
+                    )));
+                }
+                spec.apex_floor_m = Some(floor);
+            }
+        }
         let p = &c.propagation;
         for (k, v) in [
             ("propagation.guidance_dt_s", p.guidance_dt_s),
@@ -1662,11 +1690,24 @@ impl AscentProblem {
     ) -> Vec<String> {
         let mut why = Vec::new();
         if (reference || self.end_to_end.is_some()) && self.phase == Phase::Mission {
-            // One merged reference flight: it must end at the orbit altitude.
+            // One merged flight: it must end at the orbit altitude, or with a transfer
+            // (`mission.transfer_min_apex_m`) at an apex at or above the floor.
             if let Some(l) = legs.last() {
                 let mut leg = self.legs[self.legs.len() - 1].clone();
                 leg.phase = Phase::Mission;
-                why.extend(leg.target_misses(&l.trajectory));
+                let t = &l.trajectory;
+                match self.spec.apex_floor_m {
+                    Some(floor) if t.stop_reason == StopReason::GammaNegative => {
+                        let h = t.final_sample.alt_m;
+                        if h < floor {
+                            why.push(format!(
+                                "mission: apex {h:.0} m below the transfer floor {floor:.0} m \
+                                 (mission.transfer_min_apex_m)"
+                            ));
+                        }
+                    }
+                    _ => why.extend(leg.target_misses(t)),
+                }
             }
         } else {
             for (flown, leg) in legs.iter().zip(&self.legs) {

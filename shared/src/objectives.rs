@@ -161,6 +161,10 @@ pub struct ObjectiveSpec {
     /// No-flight threshold on the final E_hat (Eq 5.35: 0.1) and weight K (1000).
     pub no_flight_e_hat: f64,
     pub no_flight_k: f64,
+    /// The end-to-end mission with a transfer (`mission.transfer_min_apex_m`): f7 measures the
+    /// final altitude's shortfall below this floor, max(0, floor - h_f) / floor, instead of
+    /// Eq 7.2's |h_obj - h_f| / h_obj. None: Eq 7.2.
+    pub apex_floor_m: Option<f64>,
 }
 
 impl ObjectiveSpec {
@@ -178,6 +182,7 @@ impl ObjectiveSpec {
             limits: ConstraintLimits::default(),
             no_flight_e_hat: 0.1,
             no_flight_k: 1000.0,
+            apex_floor_m: None,
         }
     }
 
@@ -724,7 +729,9 @@ impl<'a> TrackAccumulator<'a> {
             1.0
         };
         let f6 = ((spec.gamma_obj_rad - last.gamma_rad) / gamma_den).abs();
-        let f7 = if spec.h_obj_m != 0.0 {
+        let f7 = if let Some(floor) = spec.apex_floor_m {
+            ((floor - last.alt_m) / floor).max(0.0)
+        } else if spec.h_obj_m != 0.0 {
             ((spec.h_obj_m - last.alt_m) / spec.h_obj_m).abs()
         } else {
             last.alt_m.abs()

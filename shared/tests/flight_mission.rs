@@ -278,3 +278,48 @@ fn law_limits_move_the_throttle_law_not_the_constraints() {
     let e = mission(serde_json::json!({ "law_limits": { "q_max_pa": -1.0 } })).unwrap_err();
     assert!(e.contains("law_limits.q_max_pa"), "{e}");
 }
+
+/// `mission.transfer_min_apex_m`: the flight may end at its apex at or above the floor and
+/// transfer to the orbit. The merged reference (MODEL.md's reference guidance, apex 148.6 km,
+/// the 4,450-4,502 kg Hohmann-type payload) then has no target miss with a 120 km floor
+/// and f7 = 0; with a 150 km floor it misses by the reason naming the floor and f7 =
+/// (150 - 148.6) / 150 within 1e-3. Without the table's key f7 is Eq 7.2's |408 - 148.6| / 408.
+/// A floor above the orbit altitude is an error naming the field.
+#[test]
+fn transfer_floor_accepts_an_apex_above_it() {
+    let with = |floor: Option<f64>| {
+        let m = match floor {
+            Some(f) => serde_json::json!({ "transfer_min_apex_m": f }),
+            None => serde_json::json!({}),
+        };
+        mission(serde_json::json!({ "mission": m }))
+            .unwrap()
+            .fly_reference()
+    };
+    let direct = with(None);
+    let f7 = |f: &ascent_shared::ascent::Flight| f.evaluation.raw_objectives().f7;
+    let h = direct.legs[0].trajectory.final_sample.alt_m;
+    assert!((h - 148_600.0).abs() < 500.0, "{h}");
+    assert!((f7(&direct) - (408_000.0 - h) / 408_000.0).abs() < 1e-12);
+    let reasons = |f: &ascent_shared::ascent::Flight| f.evaluation.infeasible_reasons.join("; ");
+    assert!(
+        reasons(&direct).contains("target: h = 408000 m"),
+        "{}",
+        reasons(&direct)
+    );
+    let low = with(Some(120_000.0));
+    assert_eq!(f7(&low), 0.0);
+    assert!(!reasons(&low).contains("mission:"), "{}", reasons(&low));
+    // The path constraints still fail the reference.
+    assert!(!low.evaluation.feasible);
+    let high = with(Some(150_000.0));
+    assert!((f7(&high) - (150_000.0 - h) / 150_000.0).abs() < 1e-3);
+    assert!(
+        reasons(&high).contains("below the transfer floor 150000 m"),
+        "{}",
+        reasons(&high)
+    );
+    let e =
+        mission(serde_json::json!({ "mission": { "transfer_min_apex_m": 500000.0 } })).unwrap_err();
+    assert!(e.contains("mission.transfer_min_apex_m"), "{e}");
+}
