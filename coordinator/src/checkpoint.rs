@@ -109,6 +109,19 @@ pub struct Checkpoint {
     /// The bounds shrinks made so far (pb::ShrinkRecord).
     #[serde(default)]
     pub shrinks: Vec<ShrinkEntry>,
+    /// Set when the checkpoint was taken during the refinement after the global stages
+    /// (`generation` is then the last one): its state at an iteration boundary.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<RefineCheckpoint>,
+}
+
+/// The refinement part of a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RefineCheckpoint {
+    /// Every search (starts, centres, steps, counters; raw vectors as IEEE-754 bits).
+    pub state: ascent_moo::refine::RefineState,
+    /// Why the global stages stopped (the start of the final message).
+    pub global_stop: String,
 }
 
 /// A bounds shrink (pb::ShrinkRecord); the centre's raw objectives as IEEE-754 bits.

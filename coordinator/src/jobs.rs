@@ -10,6 +10,7 @@ use crate::dispatch::{DispatchError, DispatchOptions, EvalOutcome, WorkerPool};
 use crate::error::Error;
 use crate::rundir::RunDir;
 use crate::spec::{JobSpec, OnPoison, ValidJob};
+use ascent_moo::refine::{self as refine, RefineConfig, Refinement};
 use ascent_proto::pb;
 use ascent_shared::ascent::AscentConfig;
 use std::collections::BTreeMap;
@@ -592,6 +593,10 @@ struct Loop {
     ck_last: Option<Instant>,
     /// The checkpoint write in flight (a blocking task): its outcome, size and duration.
     ck_task: Option<tokio::task::JoinHandle<CheckpointWrite>>,
+    /// The refinement's progress, carried by every event once it has started.
+    refine_progress: Option<pb::RefinementProgress>,
+    /// The refinement's outcome, for the result.
+    refinement: Option<pb::Refinement>,
 }
 
 /// Outcome of one checkpoint write: result (a first failure's report), bytes, seconds.
@@ -644,6 +649,7 @@ impl Loop {
             message,
             stage: self.stage as u32,
             migrations,
+            refinement: self.refine_progress,
         };
         self.job.publish(ev, &self.rundir);
     }
@@ -660,16 +666,10 @@ impl Loop {
         automatic_reference(&front, self.valid.stages[self.stage].exprs.len())
     }
 
-    /// Evaluates one round of the run's asks ([`Run::ask`]) on the workers and tells the
-    /// outcomes; returns the boundary when the round finished one.
-    async fn round(&mut self, run: &mut Run) -> Result<Option<Boundary>, Stop> {
-        let Some(asks) = run.ask() else {
-            return Err(Stop::Failed(
-                "internal: the run has no round left to ask".into(),
-            ));
-        };
-        let generation = asks.generation;
-        let all: Vec<Vec<f64>> = asks.vectors().cloned().collect();
+    /// Sends `all` to the workers (the dispatcher: chunks, deadlines, retries, reassembly by
+    /// index), publishing "waiting for a worker" events while none is reachable; counts the
+    /// dispatch time.
+    async fn dispatch(&mut self, all: &[Vec<f64>]) -> Result<Vec<EvalOutcome>, Stop> {
         let t0 = Instant::now();
         let job = self.job.clone();
         let rundir = self.rundir.clone();
@@ -703,7 +703,7 @@ impl Loop {
             .pool
             .evaluate(
                 &self.valid.problem_pb,
-                &all,
+                all,
                 &self.dopts,
                 &mut self.cancel,
                 &mut waiting,
@@ -714,6 +714,20 @@ impl Loop {
                 other => Stop::Failed(other.to_string()),
             })?;
         self.dispatch_time_s += t0.elapsed().as_secs_f64();
+        Ok(outcomes)
+    }
+
+    /// Evaluates one round of the run's asks ([`Run::ask`]) on the workers and tells the
+    /// outcomes; returns the boundary when the round finished one.
+    async fn round(&mut self, run: &mut Run) -> Result<Option<Boundary>, Stop> {
+        let Some(asks) = run.ask() else {
+            return Err(Stop::Failed(
+                "internal: the run has no round left to ask".into(),
+            ));
+        };
+        let generation = asks.generation;
+        let all: Vec<Vec<f64>> = asks.vectors().cloned().collect();
+        let outcomes = self.dispatch(&all).await?;
         let mut outcomes = outcomes.into_iter();
         let mut raw = Vec::with_capacity(all.len());
         for (i, batch) in &asks.batches {
@@ -810,6 +824,16 @@ impl Loop {
     /// write is pending; a resume then starts from the last checkpoint written.
     /// The caller has checked ([`Loop::collect_checkpoint`]) that no write is in flight.
     fn checkpoint(&mut self, run: &Run, completed: u64) {
+        self.checkpoint_with(run, completed, None)
+    }
+
+    /// [`Loop::checkpoint`], with the refinement's state when it runs.
+    fn checkpoint_with(
+        &mut self,
+        run: &Run,
+        completed: u64,
+        refine: Option<ckpt::RefineCheckpoint>,
+    ) {
         let t0 = Instant::now();
         self.ck_last = Some(t0);
         let ck = Checkpoint {
@@ -842,6 +866,7 @@ impl Loop {
                 .map(ckpt::quarantined_from_pb)
                 .collect(),
             shrinks: self.shrinks.iter().map(ckpt::shrink_from_pb).collect(),
+            refine,
         };
         let copy_s = t0.elapsed().as_secs_f64();
         let rundir = self.rundir.clone();
@@ -1167,6 +1192,172 @@ impl Loop {
         }
     }
 
+    /// The refinement after the global stages (`[refine]`, docs/jobs.md): independent pattern
+    /// searches from the best members of the final front, every active search's poll sent to
+    /// the workers as one round, with an event per iteration and a checkpoint at the
+    /// iteration boundaries (as at generation boundaries). With `resume`, the refinement
+    /// continues from a checkpoint's state. `global` is the global stages' stop message.
+    async fn refine(
+        &mut self,
+        run: &mut Run,
+        cfg: RefineConfig,
+        resume: Option<ckpt::RefineCheckpoint>,
+        global: String,
+    ) -> Stop {
+        let generation = run.completed();
+        let bounds = self.valid.info.bounds.clone();
+        let m = (!self.reference.is_empty()).then(|| metrics(run.islands(), &self.reference));
+        let mut r = match resume {
+            Some(rc) => match Refinement::resume(cfg.clone(), bounds, rc.state) {
+                Ok(r) => {
+                    let msg = format!(
+                        "resumed from the checkpoint of generation {generation}, refinement iteration {}, after a coordinator restart (restart {})",
+                        r.state().iteration,
+                        self.restarts
+                    );
+                    tracing::info!(job = %self.job.id, "{msg}");
+                    self.refine_progress = Some(refine_progress_pb(&r));
+                    self.event(pb::JobState::Running, generation, m.as_ref(), msg);
+                    r
+                }
+                Err(e) => return Stop::Failed(format!("checkpoint: {e}")),
+            },
+            None => {
+                let starts = refine::rank_starts(&cfg, refine::front_candidates(run.islands()));
+                let n = starts.len();
+                let r = match Refinement::new(cfg.clone(), bounds, starts) {
+                    Ok(r) => r,
+                    Err(e) => return Stop::Failed(e),
+                };
+                let msg = format!(
+                    "refinement: {} from the {n} best of the final front (of {} asked), budget {} evaluations; objective {:?}, constraint {:?} (feasibility first)",
+                    cfg.algorithm.name(),
+                    cfg.starts,
+                    cfg.evaluations,
+                    cfg.objective.text(),
+                    cfg.constraint.as_ref().map_or("", |c| c.text()),
+                );
+                tracing::info!(job = %self.job.id, "{msg}");
+                self.refine_progress = Some(refine_progress_pb(&r));
+                self.event(pb::JobState::Running, generation, m.as_ref(), msg);
+                r
+            }
+        };
+        while let Some(ask) = r.ask() {
+            if *self.cancel.borrow() {
+                return Stop::Cancelled;
+            }
+            if self.ck_last.is_some_and(|t| t.elapsed() < self.ck_interval) {
+                self.ck_deferred += 1;
+            } else if self.collect_checkpoint(false).await {
+                let rc = ckpt::RefineCheckpoint {
+                    state: r.state().clone(),
+                    global_stop: global.clone(),
+                };
+                self.checkpoint_with(run, generation, Some(rc));
+            } else {
+                self.ck_skipped += 1;
+            }
+            let all: Vec<Vec<f64>> = ask.vectors().cloned().collect();
+            let outcomes = match self.dispatch(&all).await {
+                Ok(o) => o,
+                Err(s) => return s,
+            };
+            let mut outcomes = outcomes.into_iter();
+            let mut raw = Vec::with_capacity(all.len());
+            for (k, batch) in &ask.batches {
+                let island = r.searches()[*k].island;
+                for x in batch {
+                    let o = outcomes
+                        .next()
+                        .unwrap_or_else(|| EvalOutcome::Err("no outcome for the vector".into()));
+                    match self.outcome_raw(o, island, generation, x) {
+                        Ok(v) => raw.push(v),
+                        Err(s) => return s,
+                    }
+                }
+            }
+            self.evaluations += raw.len() as u64;
+            if let Err(e) = r.tell(ask, raw) {
+                return Stop::Failed(e);
+            }
+            let p = refine_progress_pb(&r);
+            self.refine_progress = Some(p);
+            let msg = format!(
+                "refinement iteration {}: {} of {} evaluations, best objective {:.10e}, constraint {:.3e}{} ({} of {} searches active)",
+                p.iteration,
+                p.evaluations,
+                p.budget,
+                p.best_objective,
+                p.best_constraint,
+                if p.best_feasible { " (feasible)" } else { " (infeasible)" },
+                p.active,
+                p.starts
+            );
+            self.event(pb::JobState::Running, generation, m.as_ref(), msg);
+        }
+        let out = self.refinement_pb(&r);
+        let best = &out.points[out.best as usize];
+        let msg = format!(
+            "{global}; refinement: {} iterations, {} evaluations, best objective {:.10e} (from {:.10e}), constraint {:.3e} ({})",
+            out.iterations,
+            out.evaluations,
+            best.objective,
+            best.start_objective,
+            best.constraint,
+            if best.feasible { "feasible" } else { "infeasible" }
+        );
+        self.refinement = Some(out);
+        Stop::Done(msg)
+    }
+
+    /// The result's refinement section.
+    fn refinement_pb(&self, r: &Refinement) -> pb::Refinement {
+        let cfg = r.config();
+        let exprs = &self.valid.stages[self.valid.stages.len() - 1].exprs;
+        let points = r
+            .searches()
+            .iter()
+            .map(|s| {
+                let a = cfg.score(&s.start.raw);
+                let b = cfg.score(&s.centre.raw);
+                pb::RefinedPoint {
+                    island: s.island as u32,
+                    start_x: s.start.x.clone(),
+                    start_raw: s.start.raw.clone(),
+                    start_objective: a.objective,
+                    start_constraint: a.constraint,
+                    x: s.centre.x.clone(),
+                    raw: s.centre.raw.clone(),
+                    objective: b.objective,
+                    constraint: b.constraint,
+                    feasible: b.feasible(),
+                    problem_feasible: s.centre.feasible,
+                    f: crate::objective::compose_all(exprs, &s.centre.raw),
+                    evaluations: s.evaluations,
+                    iterations: s.iterations,
+                    improvements: s.improvements,
+                    step: s.step,
+                    stopped: s.status.name().to_string(),
+                }
+            })
+            .collect();
+        pb::Refinement {
+            algorithm: cfg.algorithm.name().to_string(),
+            objective: cfg.objective.text().to_string(),
+            constraint: cfg
+                .constraint
+                .as_ref()
+                .map(|c| c.text().to_string())
+                .unwrap_or_default(),
+            evaluations: r.state().evaluations,
+            budget: cfg.evaluations,
+            iterations: r.state().iteration,
+            points,
+            best: r.best().unwrap_or(0) as u32,
+        }
+    }
+
     fn result(&self, islands: &[IslandRun], state: pb::JobState, message: String) -> pb::JobResult {
         let to_pb = |island: usize, ind: &Individual| {
             let (raw, feasible) = islands[island]
@@ -1250,6 +1441,7 @@ impl Loop {
                     .collect()
             },
             fitness_version: ascent_shared::objectives::FITNESS_VERSION,
+            refinement: self.refinement.clone(),
         }
     }
 
@@ -1303,12 +1495,35 @@ impl Loop {
                 }
             }
         }
+        // The refined points (after the final populations, before the archive-only members):
+        // candidates for "best" and "competitive" like the members.
+        let n_pop = cands.iter().take_while(|c| c.in_population).count();
+        let exprs = &self.valid.stages[self.stage].exprs;
+        let mut refined_at = Vec::new();
+        if let Some(rf) = &self.refinement {
+            for p in &rf.points {
+                refined_at.push(n_pop + refined_at.len());
+                cands.insert(
+                    n_pop + refined_at.len() - 1,
+                    Chosen {
+                        role: String::new(),
+                        in_population: true,
+                        island: p.island as usize,
+                        ind: Individual {
+                            x: p.x.clone(),
+                            f: crate::objective::compose_all(exprs, &p.raw),
+                        },
+                        raw: p.raw.clone(),
+                        feasible: p.problem_feasible,
+                    },
+                );
+            }
+        }
         if cands.is_empty() {
             return Ok(None);
         }
         let names = &self.valid.info.raw_names;
         let idx = |n: &str| names.iter().position(|m| m == n);
-        let exprs = &self.valid.stages[self.stage].exprs;
         let best_x = arch::shrink_centre(islands, exprs).map(|(_, x, _, _)| x);
         let n_comp = cands.iter().take_while(|c| c.in_population).count();
         let comp = ver::competitive_index(
@@ -1322,20 +1537,56 @@ impl Loop {
             pull_up,
         );
         let mut chosen: Vec<Chosen> = Vec::new();
-        let best = best_x.and_then(|bx| cands.iter().position(|c| c.ind.x == bx));
+        let mut best = best_x.and_then(|bx| {
+            cands
+                .iter()
+                .enumerate()
+                .position(|(k, c)| c.ind.x == bx && !refined_at.contains(&k))
+        });
+        // A refined point strictly better in the same order (the first of them) is the best.
+        for &k in &refined_at {
+            let better = match best {
+                None => true,
+                Some(b) => arch::centre_cmp(
+                    (cands[k].feasible, &cands[k].ind.f),
+                    (cands[b].feasible, &cands[b].ind.f),
+                )
+                .is_lt(),
+            };
+            if better {
+                best = Some(k);
+            }
+        }
+        let refined = |k: usize| {
+            if refined_at.contains(&k) {
+                ", refined"
+            } else {
+                ""
+            }
+        };
         if let Some(b) = best {
             let mut c = cands[b].clone();
             c.role = if comp == Some(b) {
-                "best, competitive".into()
+                format!("best, competitive{}", refined(b))
             } else {
-                "best".into()
+                format!("best{}", refined(b))
             };
             chosen.push(c);
         }
         if let Some(k) = comp.filter(|&k| Some(k) != best) {
             let mut c = cands[k].clone();
-            c.role = "competitive".into();
+            c.role = format!("competitive{}", refined(k));
             chosen.push(c);
+        }
+        // The refinement's own best point is verified whatever the order above says.
+        if let Some(rf) = &self.refinement {
+            if let Some(&k) = refined_at.get(rf.best as usize) {
+                if Some(k) != best && Some(k) != comp {
+                    let mut c = cands[k].clone();
+                    c.role = "refined".into();
+                    chosen.push(c);
+                }
+            }
         }
         Ok(Some((cfg, chosen)))
     }
@@ -1441,6 +1692,21 @@ struct Chosen {
     feasible: bool,
 }
 
+/// The progress event part of a refinement.
+fn refine_progress_pb(r: &Refinement) -> pb::RefinementProgress {
+    let p = r.progress();
+    pb::RefinementProgress {
+        iteration: p.iteration,
+        evaluations: p.evaluations,
+        budget: r.config().evaluations,
+        best_objective: p.best.map_or(f64::NAN, |b| b.objective),
+        best_constraint: p.best.map_or(f64::NAN, |b| b.constraint),
+        best_feasible: p.best.is_some_and(|b| b.feasible()),
+        active: p.active as u32,
+        starts: p.starts as u32,
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 async fn run_job(
     job: Arc<Job>,
@@ -1502,8 +1768,11 @@ async fn run_job(
         ck_interval,
         ck_last: None,
         ck_task: None,
+        refine_progress: None,
+        refinement: None,
     };
     let mut resumed = None;
+    let mut refine_resume = None;
     match start {
         Start::Fresh(warning) => {
             if let Some(w) = warning {
@@ -1517,8 +1786,10 @@ async fn run_job(
                 // Async jobs are never checkpointed; a checkpoint here is not ours to trust.
                 lp.restarts = 1;
             } else {
+                let rc = ck.refine.clone();
                 match lp.restore(*ck) {
                     Ok((r, g)) => {
+                        refine_resume = rc;
                         run = r;
                         resumed = Some(g);
                     }
@@ -1542,7 +1813,15 @@ async fn run_job(
             }
         }
     }
-    let mut stop = lp.run(&mut run, resumed).await;
+    // A checkpoint taken during the refinement resumes there: the global stages are over.
+    let mut stop = match &refine_resume {
+        Some(rc) => Stop::Done(rc.global_stop.clone()),
+        None => lp.run(&mut run, resumed).await,
+    };
+    if let (Stop::Done(global), Some(cfg)) = (&stop, lp.valid.refine.clone()) {
+        let global = global.clone();
+        stop = lp.refine(&mut run, cfg, refine_resume, global).await;
+    }
     let islands = run.into_islands();
     if matches!(stop, Stop::Done(_)) {
         lp.event(
@@ -1694,6 +1973,8 @@ mod tests {
             ck_interval: std::time::Duration::ZERO,
             ck_last: None,
             ck_task: None,
+            refine_progress: None,
+            refinement: None,
         }
     }
 

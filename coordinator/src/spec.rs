@@ -11,6 +11,7 @@ use ascent_moo::archipelago::{
     topology_edges, ArchConfig, Edge, IslandPlan, MigrantHandling, MigrationConfig, MigrationType,
     Stage,
 };
+use ascent_moo::refine::{self as refine, RefineAlgorithm, RefineConfig};
 use ascent_moo::Plan;
 use ascent_problems::spec::narrow;
 use ascent_proto::pb;
@@ -96,6 +97,51 @@ pub struct JobSpec {
         skip_serializing_if = "is_default_on_poison"
     )]
     pub on_poison: String,
+    /// Optional local refinement after the global stages (`[refine]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<RefineSpec>,
+}
+
+/// The `[refine]` section: a local search from the best members of the final front, after the
+/// last generation, its polls evaluated by the workers (docs/jobs.md, "[refine]"). A section
+/// of its own rather than a `[[stages]]` kind: stages are generation ranges of the islands
+/// (objectives, migration, bounds shrinks) and every one of them runs the islands, while the
+/// refinement runs once, after every stage, with no island, on points chosen from the result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineSpec {
+    /// `pattern-search`.
+    #[serde(default = "default_refine_algorithm")]
+    pub algorithm: String,
+    /// Evaluation budget of the refinement (> 0).
+    pub evaluations: u64,
+    /// Best front members to refine, each an independent search (>= 1).
+    #[serde(default = "default_starts")]
+    pub starts: u32,
+    /// Minimised expression over the raw components.
+    pub objective: String,
+    /// Expression met at 0 (<= 0); empty = unconstrained.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub constraint: String,
+    /// Relative first step, in (0, 1]; default 0.1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_step: Option<f64>,
+    /// Relative step a search stops below, in (0, initial_step); default 1e-9.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_step: Option<f64>,
+    /// Step factor after a success, >= 1; default 2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expansion: Option<f64>,
+    /// Step factor after a failure, in (0, 1); default 0.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contraction: Option<f64>,
+}
+
+fn default_refine_algorithm() -> String {
+    "pattern-search".into()
+}
+fn default_starts() -> u32 {
+    1
 }
 
 fn default_on_poison() -> String {
@@ -258,6 +304,8 @@ pub struct ValidJob {
     pub stages: Vec<ValidStage>,
     pub archipelago: ArchConfig,
     pub on_poison: OnPoison,
+    /// The validated `[refine]` section.
+    pub refine: Option<RefineConfig>,
 }
 
 impl ValidJob {
@@ -837,6 +885,18 @@ impl JobSpec {
                 ))
             }
         };
+        let refine = match &self.refine {
+            Some(r) => {
+                if archipelago.asynchronous {
+                    return Err(err(
+                        "refine",
+                        "a refinement needs archipelago.mode = \"sync\" (an async run has no common end to refine from)",
+                    ));
+                }
+                Some(validate_refine(r, &info, limits)?)
+            }
+            None => None,
+        };
         Ok(ValidJob {
             spec: self.clone(),
             problem_pb,
@@ -845,8 +905,124 @@ impl JobSpec {
             stages,
             archipelago,
             on_poison,
+            refine,
         })
     }
+}
+
+/// Validates a `[refine]` section for a problem; errors name the field (`refine.evaluations`,
+/// `refine.objective`, ...).
+pub fn validate_refine(
+    r: &RefineSpec,
+    info: &ProblemInfo,
+    limits: &crate::limits::Limits,
+) -> Result<RefineConfig, SpecError> {
+    let algorithm = RefineAlgorithm::parse(&r.algorithm).ok_or_else(|| {
+        err(
+            "refine.algorithm",
+            format!(
+                "unknown algorithm {:?}; expected one of {}",
+                r.algorithm,
+                RefineAlgorithm::KNOWN
+            ),
+        )
+    })?;
+    if r.evaluations == 0 {
+        return Err(err("refine.evaluations", "must be > 0, got 0"));
+    }
+    if r.evaluations > limits.max_evaluations {
+        return Err(err(
+            "refine.evaluations",
+            format!(
+                "must be <= {} (--max-evaluations), got {}",
+                limits.max_evaluations, r.evaluations
+            ),
+        ));
+    }
+    if r.starts == 0 {
+        return Err(err("refine.starts", "must be >= 1, got 0"));
+    }
+    let dim = info.bounds.dim() as u64;
+    let share = r.evaluations / u64::from(r.starts);
+    if share < 2 * dim {
+        return Err(err(
+            "refine.evaluations",
+            format!(
+                "{} evaluations for {} starts leave {share} per start, fewer than one poll of 2 x {dim} = {} points",
+                r.evaluations,
+                r.starts,
+                2 * dim
+            ),
+        ));
+    }
+    let objective = crate::objective::parse(&r.objective, &info.raw_names)
+        .map_err(|m| err("refine.objective", m))?;
+    let constraint = if r.constraint.trim().is_empty() {
+        None
+    } else {
+        Some(
+            crate::objective::parse(&r.constraint, &info.raw_names)
+                .map_err(|m| err("refine.constraint", m))?,
+        )
+    };
+    let finite = |field: &str, v: f64| {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(err(
+                format!("refine.{field}"),
+                format!("must be finite, got {v}"),
+            ))
+        }
+    };
+    let initial_step = finite(
+        "initial_step",
+        r.initial_step.unwrap_or(refine::DEFAULT_INITIAL_STEP),
+    )?;
+    if !(initial_step > 0.0 && initial_step <= 1.0) {
+        return Err(err(
+            "refine.initial_step",
+            format!("must be in (0, 1] (a fraction of each variable's range), got {initial_step}"),
+        ));
+    }
+    let min_step = finite("min_step", r.min_step.unwrap_or(refine::DEFAULT_MIN_STEP))?;
+    if !(min_step > 0.0 && min_step < initial_step) {
+        return Err(err(
+            "refine.min_step",
+            format!("must be in (0, initial_step = {initial_step}), got {min_step}"),
+        ));
+    }
+    let expansion = finite(
+        "expansion",
+        r.expansion.unwrap_or(refine::DEFAULT_EXPANSION),
+    )?;
+    if expansion < 1.0 {
+        return Err(err(
+            "refine.expansion",
+            format!("must be >= 1, got {expansion}"),
+        ));
+    }
+    let contraction = finite(
+        "contraction",
+        r.contraction.unwrap_or(refine::DEFAULT_CONTRACTION),
+    )?;
+    if !(contraction > 0.0 && contraction < 1.0) {
+        return Err(err(
+            "refine.contraction",
+            format!("must be in (0, 1), got {contraction}"),
+        ));
+    }
+    Ok(RefineConfig {
+        algorithm,
+        objective,
+        constraint,
+        evaluations: r.evaluations,
+        starts: r.starts as usize,
+        initial_step,
+        min_step,
+        expansion,
+        contraction,
+    })
 }
 
 impl JobSpec {
@@ -1105,8 +1281,55 @@ impl From<&JobSpec> for pb::JobSpec {
             } else {
                 s.on_poison.clone()
             },
+            refine: s.refine.as_ref().map(|r| pb::RefineSpec {
+                algorithm: r.algorithm.clone(),
+                evaluations: r.evaluations,
+                starts: u64::from(r.starts),
+                objective: r.objective.clone(),
+                constraint: r.constraint.clone(),
+                initial_step: r.initial_step.unwrap_or(0.0),
+                min_step: r.min_step.unwrap_or(0.0),
+                expansion: r.expansion.unwrap_or(0.0),
+                contraction: r.contraction.unwrap_or(0.0),
+            }),
         }
     }
+}
+
+/// The `[refine]` section of a request: 0 (proto's unset) is the default of `starts` and of
+/// the step parameters, an empty algorithm `pattern-search`.
+fn refine_from_pb(r: pb::RefineSpec) -> Result<RefineSpec, SpecError> {
+    let pb::RefineSpec {
+        algorithm,
+        evaluations,
+        starts,
+        objective,
+        constraint,
+        initial_step,
+        min_step,
+        expansion,
+        contraction,
+    } = r;
+    let opt = |v: f64| (v != 0.0).then_some(v);
+    Ok(RefineSpec {
+        algorithm: if algorithm.is_empty() {
+            default_refine_algorithm()
+        } else {
+            algorithm
+        },
+        evaluations,
+        starts: if starts == 0 {
+            default_starts()
+        } else {
+            narrow(|| "refine.starts".into(), starts, None)?
+        },
+        objective,
+        constraint,
+        initial_step: opt(initial_step),
+        min_step: opt(min_step),
+        expansion: opt(expansion),
+        contraction: opt(contraction),
+    })
 }
 
 impl TryFrom<pb::JobSpec> for JobSpec {
@@ -1135,7 +1358,9 @@ impl JobSpec {
             seed,
             reference_point,
             on_poison,
+            refine,
         } = p;
+        let refine = refine.map(refine_from_pb).transpose()?;
         let problem = ProblemSpec::from_pb(
             problem.ok_or_else(|| err("problem", "is missing"))?,
             limits.map(|l| l.max_dimension),
@@ -1284,6 +1509,7 @@ impl JobSpec {
             } else {
                 on_poison
             },
+            refine,
         })
     }
 }

@@ -412,6 +412,7 @@ fn checkpoint_of(st: &State, spec: &JobSpec, generation: u64) -> Checkpoint {
         hypervolume_history: vec![],
         quarantined: vec![],
         shrinks: vec![],
+        refine: None,
     }
 }
 

@@ -662,8 +662,9 @@ pub fn shrink_centre(
 }
 
 /// The shrink-centre order of two candidates (feasible, previous-stage fitness): feasible
-/// first; among infeasible ones the smaller [`violation`]; then lexicographic.
-fn centre_cmp(a: (bool, &[f64]), b: (bool, &[f64])) -> std::cmp::Ordering {
+/// first; among infeasible ones the smaller [`violation`]; then lexicographic. (The job
+/// result's "best" individual is the first in this order, [`shrink_centre`].)
+pub fn centre_cmp(a: (bool, &[f64]), b: (bool, &[f64])) -> std::cmp::Ordering {
     let lex = || {
         a.1.iter()
             .zip(b.1)

@@ -10,6 +10,8 @@
 //!   switch re-scores without re-evaluating;
 //! - [`archipelago`]: topologies, migration selection and replacement, the migration barrier,
 //!   bounds shrinks and stage switches (thesis section 5.2.5);
+//! - [`refine`]: the local refinement after the global stages (batched pattern search,
+//!   feasibility first);
 //! - [`run`]: the sync generation loop of an archipelago as one [`run::Run`] (ask a round,
 //!   tell its outcomes; the tell that completes a generation finishes its boundary).
 //!
@@ -19,6 +21,7 @@
 pub mod algo;
 pub mod archipelago;
 pub mod objective;
+pub mod refine;
 pub mod run;
 
 pub use run::{Asks, Boundary, Plan, Run, RunError, StageStart};

@@ -23,16 +23,15 @@ impl RawProblem for BenchmarkRaw {
         &self.names
     }
     fn default_objectives(&self) -> Vec<String> {
-        self.names.clone()
+        self.problem.kind().default_objectives(self.names.len())
     }
     fn evaluate(&self, x: &[f64]) -> Result<RawEvaluation, EvalError> {
         // The job's bounds may be narrower than the benchmark's own; check both.
         self.bounds.check(x)?;
         let raw = self.problem.fitness(x)?;
-        Ok(RawEvaluation {
-            raw,
-            feasible: true,
-        })
+        // ZDT and DTLZ: always; the constrained benchmarks: v = 0.
+        let feasible = self.problem.feasible(&raw);
+        Ok(RawEvaluation { raw, feasible })
     }
 }
 
@@ -51,16 +50,13 @@ pub fn build_problem(spec: &ProblemSpec) -> Result<Arc<dyn RawProblem>, SpecErro
             let kind = BenchmarkKind::parse(&b.name).ok_or_else(|| SpecError {
                 field: "problem.benchmark.name".into(),
                 message: format!(
-                    "unknown benchmark `{}`; known: zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2",
-                    b.name
+                    "unknown benchmark `{}`; known: {}",
+                    b.name,
+                    BenchmarkKind::KNOWN
                 ),
             })?;
             let n_obj = if b.n_obj == 0 {
-                if kind.is_zdt() {
-                    2
-                } else {
-                    3
-                }
+                kind.default_n_obj()
             } else {
                 b.n_obj as usize
             };
@@ -80,7 +76,7 @@ pub fn build_problem(spec: &ProblemSpec) -> Result<Arc<dyn RawProblem>, SpecErro
                 }
                 None => problem.bounds().clone(),
             };
-            let names = (1..=n_obj).map(|i| format!("f{i}")).collect();
+            let names = kind.raw_names(n_obj);
             Ok(Arc::new(BenchmarkRaw {
                 problem,
                 bounds,

@@ -1,6 +1,21 @@
 //! Benchmark problems behind the [`Problem`] trait: ZDT1–4, ZDT6 (Zitzler, Deb and Thiele 2000) and
 //! DTLZ1, DTLZ2 (Deb, Thiele, Laumanns and Zitzler 2002), with their analytic Pareto fronts for IGD.
-//! Definitions follow PaGMO 2 (`zdt`, `dtlz`) so that results are comparable with it. Pure: no I/O.
+//! Definitions follow PaGMO 2 (`zdt`, `dtlz`) so that results are comparable with it.
+//!
+//! Constrained benchmarks, whose raw vectors carry the objective(s), the total constraint
+//! violation `v` = sum of max(g_i, 0) and every constraint value g_i (feasible iff `v` = 0):
+//!
+//! - `g06` (Floudas and Pardalos 1987; problem g06 of the CEC 2006 suite, Liang et al. 2006):
+//!   two variables, f* = -6961.81387558015 at x* = (14.095, 0.84296078921547957);
+//!   raw `f, v, g1, g2`;
+//! - `rosen-suzuki` (Rosen and Suzuki 1965; Hock and Schittkowski problem 43): four variables
+//!   in [-10, 10] (the original is unbounded), f* = -44 at x* = (0, 1, 2, -1); raw
+//!   `f, v, g1, g2, g3`;
+//! - `constr` (Deb 2001, Deb, Pratap, Agarwal and Meyarivan 2002): bi-objective, two variables,
+//!   raw `f1, f2, v, g1, g2`; Pareto front f2 = (7 - 9 f1) / f1 for f1 in [7/18, 2/3] and
+//!   f2 = 1 / f1 for f1 in [2/3, 1].
+//!
+//! Pure: no I/O.
 
 use crate::problem::{Bounds, EvalError, Problem};
 use serde::{Deserialize, Serialize};
@@ -17,6 +32,12 @@ pub enum BenchmarkKind {
     Zdt6,
     Dtlz1,
     Dtlz2,
+    /// CEC 2006 g06 (single objective, two inequality constraints).
+    G06,
+    /// Rosen-Suzuki (Hock-Schittkowski 43: single objective, three inequality constraints).
+    RosenSuzuki,
+    /// CONSTR of Deb 2001 (two objectives, two inequality constraints).
+    Constr,
 }
 
 impl BenchmarkKind {
@@ -30,6 +51,9 @@ impl BenchmarkKind {
             "zdt6" => Self::Zdt6,
             "dtlz1" => Self::Dtlz1,
             "dtlz2" => Self::Dtlz2,
+            "g06" => Self::G06,
+            "rosen-suzuki" => Self::RosenSuzuki,
+            "constr" => Self::Constr,
             _ => return None,
         })
     }
@@ -43,6 +67,63 @@ impl BenchmarkKind {
             Self::Zdt6 => "zdt6",
             Self::Dtlz1 => "dtlz1",
             Self::Dtlz2 => "dtlz2",
+            Self::G06 => "g06",
+            Self::RosenSuzuki => "rosen-suzuki",
+            Self::Constr => "constr",
+        }
+    }
+
+    /// Every benchmark name [`BenchmarkKind::parse`] knows, comma-separated (for messages).
+    pub const KNOWN: &'static str =
+        "zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, g06, rosen-suzuki, constr";
+
+    /// The constrained benchmarks (raw vector: objectives, `v`, then each g_i).
+    pub fn is_constrained(self) -> bool {
+        matches!(self, Self::G06 | Self::RosenSuzuki | Self::Constr)
+    }
+
+    /// The conventional number of objectives: 2 for ZDT, 3 for DTLZ; for the constrained
+    /// benchmarks the length of the raw vector (objectives, `v`, constraints).
+    pub fn default_n_obj(self) -> usize {
+        match self {
+            Self::Dtlz1 | Self::Dtlz2 => 3,
+            Self::G06 => 4,
+            Self::RosenSuzuki => 5,
+            Self::Constr => 5,
+            _ => 2,
+        }
+    }
+
+    /// Names of the raw vector's components: `f1`, `f2`, ... for ZDT and DTLZ; `f, v, g1, g2`
+    /// (g06), `f, v, g1, g2, g3` (rosen-suzuki), `f1, f2, v, g1, g2` (constr).
+    pub fn raw_names(self, n_obj: usize) -> Vec<String> {
+        let names: &[&str] = match self {
+            Self::G06 => &["f", "v", "g1", "g2"],
+            Self::RosenSuzuki => &["f", "v", "g1", "g2", "g3"],
+            Self::Constr => &["f1", "f2", "v", "g1", "g2"],
+            _ => return (1..=n_obj).map(|i| format!("f{i}")).collect(),
+        };
+        names.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// The objectives a job optimises when it gives no stages: every raw name for ZDT and
+    /// DTLZ; `f` and `v` (objective and total violation) for g06 and rosen-suzuki; `f1`, `f2`
+    /// for constr.
+    pub fn default_objectives(self, n_obj: usize) -> Vec<String> {
+        match self {
+            Self::G06 | Self::RosenSuzuki => vec!["f".into(), "v".into()],
+            Self::Constr => vec!["f1".into(), "f2".into()],
+            _ => self.raw_names(n_obj),
+        }
+    }
+
+    /// Index of `v` (the total constraint violation) in the raw vector of a constrained
+    /// benchmark.
+    pub fn violation_index(self) -> Option<usize> {
+        match self {
+            Self::G06 | Self::RosenSuzuki => Some(1),
+            Self::Constr => Some(2),
+            _ => None,
         }
     }
 
@@ -54,11 +135,17 @@ impl BenchmarkKind {
             Self::Zdt4 | Self::Zdt6 => 10,
             Self::Dtlz1 => n_obj + 4,
             Self::Dtlz2 => n_obj + 9,
+            Self::G06 | Self::Constr => 2,
+            Self::RosenSuzuki => 4,
         }
     }
 
+    /// ZDT1-4 and ZDT6 (two objectives).
     pub fn is_zdt(self) -> bool {
-        !matches!(self, Self::Dtlz1 | Self::Dtlz2)
+        matches!(
+            self,
+            Self::Zdt1 | Self::Zdt2 | Self::Zdt3 | Self::Zdt4 | Self::Zdt6
+        )
     }
 }
 
@@ -73,12 +160,37 @@ pub struct Benchmark {
 impl Benchmark {
     /// A benchmark with its conventional dimension (and 3 objectives for DTLZ).
     pub fn new(kind: BenchmarkKind) -> Self {
-        let n_obj = if kind.is_zdt() { 2 } else { 3 };
+        let n_obj = kind.default_n_obj();
         Self::with_dims(kind, kind.default_dim(n_obj), n_obj).expect("default dimensions are valid")
     }
 
     /// A benchmark with an explicit dimension and (for DTLZ) number of objectives.
     pub fn with_dims(kind: BenchmarkKind, dim: usize, n_obj: usize) -> Result<Self, EvalError> {
+        if kind.is_constrained() {
+            let (d, m) = (kind.default_dim(0), kind.default_n_obj());
+            if dim != d || n_obj != m {
+                return Err(EvalError::InvalidConfig(format!(
+                    "{} has dimension {d} and a raw vector of {m} components, not dimension {dim} with {n_obj}",
+                    kind.name()
+                )));
+            }
+            let bounds = match kind {
+                BenchmarkKind::G06 => Bounds {
+                    lower: vec![13.0, 0.0],
+                    upper: vec![100.0, 100.0],
+                },
+                BenchmarkKind::RosenSuzuki => Bounds::uniform(4, -10.0, 10.0),
+                _ => Bounds {
+                    lower: vec![0.1, 0.0],
+                    upper: vec![1.0, 5.0],
+                },
+            };
+            return Ok(Self {
+                kind,
+                n_obj,
+                bounds,
+            });
+        }
         if kind.is_zdt() {
             if n_obj != 2 {
                 return Err(EvalError::InvalidConfig(format!(
@@ -124,10 +236,51 @@ impl Benchmark {
         self.kind
     }
 
+    /// Whether a raw vector of this benchmark is feasible: `v` = 0 for the constrained ones;
+    /// always for ZDT and DTLZ.
+    pub fn feasible(&self, raw: &[f64]) -> bool {
+        match self.kind.violation_index() {
+            Some(k) => raw.get(k).is_some_and(|v| *v == 0.0),
+            None => true,
+        }
+    }
+
     /// Evaluates without bound checks (the caller has checked).
     fn eval_unchecked(&self, x: &[f64]) -> Vec<f64> {
         let n = x.len() as f64;
+        // Objectives and constraints g_i <= 0 of a constrained benchmark as its raw vector:
+        // objectives, v = sum of max(g_i, 0), the g_i.
+        let constrained = |f: &[f64], g: &[f64]| {
+            let v: f64 = g.iter().map(|gi| gi.max(0.0)).sum();
+            let mut raw = f.to_vec();
+            raw.push(v);
+            raw.extend_from_slice(g);
+            raw
+        };
         match self.kind {
+            BenchmarkKind::G06 => {
+                let (x1, x2) = (x[0], x[1]);
+                let f = (x1 - 10.0).powi(3) + (x2 - 20.0).powi(3);
+                let g1 = -(x1 - 5.0).powi(2) - (x2 - 5.0).powi(2) + 100.0;
+                let g2 = (x1 - 6.0).powi(2) + (x2 - 5.0).powi(2) - 82.81;
+                constrained(&[f], &[g1, g2])
+            }
+            BenchmarkKind::RosenSuzuki => {
+                let (x1, x2, x3, x4) = (x[0], x[1], x[2], x[3]);
+                let f =
+                    x1 * x1 + x2 * x2 + 2.0 * x3 * x3 + x4 * x4 - 5.0 * x1 - 5.0 * x2 - 21.0 * x3
+                        + 7.0 * x4;
+                let g1 = x1 * x1 + x2 * x2 + x3 * x3 + x4 * x4 + x1 - x2 + x3 - x4 - 8.0;
+                let g2 = x1 * x1 + 2.0 * x2 * x2 + x3 * x3 + 2.0 * x4 * x4 - x1 - x4 - 10.0;
+                let g3 = 2.0 * x1 * x1 + x2 * x2 + x3 * x3 + 2.0 * x1 - x2 - x4 - 5.0;
+                constrained(&[f], &[g1, g2, g3])
+            }
+            BenchmarkKind::Constr => {
+                let (x1, x2) = (x[0], x[1]);
+                let g1 = 6.0 - x2 - 9.0 * x1;
+                let g2 = 1.0 + x2 - 9.0 * x1;
+                constrained(&[x1, (1.0 + x2) / x1], &[g1, g2])
+            }
             BenchmarkKind::Zdt1 | BenchmarkKind::Zdt2 | BenchmarkKind::Zdt3 => {
                 let f1 = x[0];
                 let g = 1.0 + 9.0 * x[1..].iter().sum::<f64>() / (n - 1.0);
@@ -200,6 +353,21 @@ impl Benchmark {
     pub fn pareto_front(&self, n: usize) -> Vec<Vec<f64>> {
         let n = n.max(2);
         match self.kind {
+            // The single-objective ones: their optimum (objective, v = 0).
+            BenchmarkKind::G06 => vec![vec![G06_F_STAR, 0.0]],
+            BenchmarkKind::RosenSuzuki => vec![vec![-44.0, 0.0]],
+            // CONSTR: f1 in [7/18, 1] evenly; f2 = (7 - 9 f1) / f1 up to 2/3, then 1 / f1.
+            BenchmarkKind::Constr => (0..n)
+                .map(|i| {
+                    let f1 = 7.0 / 18.0 + (1.0 - 7.0 / 18.0) * i as f64 / (n - 1) as f64;
+                    let f2 = if f1 <= 2.0 / 3.0 {
+                        (7.0 - 9.0 * f1) / f1
+                    } else {
+                        1.0 / f1
+                    };
+                    vec![f1, f2]
+                })
+                .collect(),
             BenchmarkKind::Zdt1 | BenchmarkKind::Zdt4 => (0..n)
                 .map(|i| {
                     let f1 = i as f64 / (n - 1) as f64;
@@ -267,6 +435,11 @@ impl Benchmark {
         }
     }
 }
+
+/// The optimum of g06 (Liang et al. 2006, the CEC 2006 technical report, Table 2).
+pub const G06_F_STAR: f64 = -6_961.813_875_580_15;
+/// Where g06 reaches [`G06_F_STAR`] (Liang et al. 2006).
+pub const G06_X_STAR: [f64; 2] = [14.095, 0.842_960_789_215_479_6];
 
 fn binomial(n: usize, k: usize) -> usize {
     let mut r: usize = 1;
@@ -375,6 +548,43 @@ mod tests {
         // The ZDT3 front is disconnected: f2 ranges down to about -0.7733.
         let min_f2 = z3.iter().map(|f| f[1]).fold(f64::INFINITY, f64::min);
         assert!((min_f2 + 0.7733).abs() < 2e-3, "{min_f2}");
+    }
+
+    /// The constrained benchmarks at their published optima: g06 (Liang et al. 2006) f* =
+    /// -6961.81387558015 within 1e-6 and every constraint within 1e-9 of active; Rosen-Suzuki
+    /// (Hock and Schittkowski 43) f* = -44 exactly at (0, 1, 2, -1), feasible (g1 = g3 = 0
+    /// active, g2 = -1); CONSTR's front points are on the two constraint-bounded branches.
+    #[test]
+    fn val_constrained_benchmarks_at_their_optima() {
+        let p = Benchmark::new(BenchmarkKind::G06);
+        let r = p.fitness(&G06_X_STAR).unwrap();
+        assert_eq!(r.len(), 4);
+        assert!((r[0] - G06_F_STAR).abs() < 1e-6, "{r:?}");
+        assert!(
+            r[1] < 1e-9 && r[2].abs() < 1e-9 && r[3].abs() < 1e-9,
+            "{r:?}"
+        );
+        let p = Benchmark::new(BenchmarkKind::RosenSuzuki);
+        let r = p.fitness(&[0.0, 1.0, 2.0, -1.0]).unwrap();
+        assert_eq!(r, vec![-44.0, 0.0, 0.0, -1.0, 0.0]);
+        assert!(p.feasible(&r));
+        assert!(!p.feasible(&p.fitness(&[0.0, 0.0, 3.0, 0.0]).unwrap()));
+        let p = Benchmark::new(BenchmarkKind::Constr);
+        assert_eq!(p.dim(), 2);
+        let front = p.pareto_front(12);
+        assert_eq!(front[0], vec![7.0 / 18.0, 9.0]);
+        assert!((front[11][1] - 1.0).abs() < 1e-15);
+        // A point of each branch is feasible: (0.7, 0) on f2 = 1 / f1, (0.5, 1.5) on g1 = 0.
+        let r = p.fitness(&[0.7, 0.0]).unwrap();
+        assert!(p.feasible(&r) && (r[1] - 1.0 / 0.7).abs() < 1e-15, "{r:?}");
+        let r = p.fitness(&[0.5, 6.0 - 4.5]).unwrap();
+        assert!(p.feasible(&r) && (r[1] - 5.0).abs() < 1e-12, "{r:?}");
+        assert!(!p.feasible(&p.fitness(&[0.2, 0.0]).unwrap()));
+        assert!(Benchmark::with_dims(BenchmarkKind::G06, 3, 4).is_err());
+        assert_eq!(
+            BenchmarkKind::Constr.raw_names(0),
+            vec!["f1", "f2", "v", "g1", "g2"]
+        );
     }
 
     #[test]
