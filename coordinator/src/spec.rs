@@ -118,10 +118,16 @@ pub struct RefineSpec {
     /// Best front members to refine, each an independent search (>= 1).
     #[serde(default = "default_starts")]
     pub starts: u32,
-    /// Minimised expression over the raw components.
+    /// What is minimised: an index into the final stage's objectives (`objective = 0`, kept
+    /// as its decimal string), or an expression over the raw components (`"f"`, `"c_pl"`).
+    #[serde(deserialize_with = "index_or_expr::deserialize")]
     pub objective: String,
-    /// Expression met at 0 (<= 0); empty = unconstrained.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
+    /// What must be <= 0 (met at 0), in the same two forms; empty = unconstrained.
+    #[serde(
+        default,
+        skip_serializing_if = "String::is_empty",
+        deserialize_with = "index_or_expr::deserialize"
+    )]
     pub constraint: String,
     /// Relative first step, in (0, 1]; default 0.1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -135,6 +141,69 @@ pub struct RefineSpec {
     /// Step factor after a failure, in (0, 1); default 0.5.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contraction: Option<f64>,
+}
+
+/// Serde of `refine.objective` / `refine.constraint`: an unsigned integer (an index into the
+/// final stage's objectives) is kept as its decimal string, a string as written.
+mod index_or_expr {
+    use serde::{de, Deserializer};
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<String, D::Error> {
+        struct V;
+        impl de::Visitor<'_> for V {
+            type Value = String;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "an index into the final stage's objectives (0, 1, ...) or an expression over the raw components",
+                )
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<String, E> {
+                Ok(v.to_string())
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<String, E> {
+                if v < 0 {
+                    Err(E::custom(format!(
+                        "index {v} is negative; the final stage's objectives count from 0"
+                    )))
+                } else {
+                    Ok(v.to_string())
+                }
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<String, E> {
+                Ok(v.to_string())
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `refine.objective` / `refine.constraint` (`field`): an all-digit text is an index into the
+/// final stage's objectives (its expression), anything else an expression over the raw names.
+fn refine_target(
+    field: &str,
+    text: &str,
+    info: &ProblemInfo,
+    last: &ValidStage,
+) -> Result<ascent_moo::objective::ObjectiveExpr, SpecError> {
+    let t = text.trim();
+    if !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) {
+        let n = last.exprs.len();
+        return t
+            .parse::<usize>()
+            .ok()
+            .and_then(|i| last.exprs.get(i).cloned())
+            .ok_or_else(|| {
+                err(
+                    field,
+                    format!(
+                        "index {t} is out of range: the final stage has {n} objectives ({}), indices 0 to {}",
+                        last.names.join(", "),
+                        n - 1
+                    ),
+                )
+            });
+    }
+    crate::objective::parse(text, &info.raw_names).map_err(|m| err(field, m))
 }
 
 fn default_refine_algorithm() -> String {
@@ -893,7 +962,12 @@ impl JobSpec {
                         "a refinement needs archipelago.mode = \"sync\" (an async run has no common end to refine from)",
                     ));
                 }
-                Some(validate_refine(r, &info, limits)?)
+                Some(validate_refine(
+                    r,
+                    &info,
+                    &stages[stages.len() - 1],
+                    limits,
+                )?)
             }
             None => None,
         };
@@ -915,6 +989,7 @@ impl JobSpec {
 pub fn validate_refine(
     r: &RefineSpec,
     info: &ProblemInfo,
+    last: &ValidStage,
     limits: &crate::limits::Limits,
 ) -> Result<RefineConfig, SpecError> {
     let algorithm = RefineAlgorithm::parse(&r.algorithm).ok_or_else(|| {
@@ -955,15 +1030,22 @@ pub fn validate_refine(
             ),
         ));
     }
-    let objective = crate::objective::parse(&r.objective, &info.raw_names)
-        .map_err(|m| err("refine.objective", m))?;
+    if r.objective.trim().is_empty() {
+        return Err(err(
+            "refine.objective",
+            "is missing: give an index into the final stage's objectives (e.g. 0) or an expression over the raw components",
+        ));
+    }
+    let objective = refine_target("refine.objective", &r.objective, info, last)?;
     let constraint = if r.constraint.trim().is_empty() {
         None
     } else {
-        Some(
-            crate::objective::parse(&r.constraint, &info.raw_names)
-                .map_err(|m| err("refine.constraint", m))?,
-        )
+        Some(refine_target(
+            "refine.constraint",
+            &r.constraint,
+            info,
+            last,
+        )?)
     };
     let finite = |field: &str, v: f64| {
         if v.is_finite() {
@@ -1565,6 +1647,155 @@ mod tests {
             let e = from_toml(&t).unwrap_err().to_string();
             assert!(e.contains(want) && e.contains("seed"), "{seed}: {e}");
         }
+    }
+
+    /// A g06 job (objectives f and v) with a `[refine]` section; `refine` is its body.
+    fn g06_refine_spec(refine: &str) -> Result<JobSpec, String> {
+        from_toml(&format!(
+            r#"
+            name = "g06"
+            seed = 3
+            [problem.benchmark]
+            name = "g06"
+            [[archipelago.islands]]
+            algorithm = "nsga2"
+            population = 20
+            [stop]
+            generations = 5
+            [refine]
+            {refine}
+            "#
+        ))
+    }
+
+    /// `[refine]`: objective and constraint by index into the final stage's objectives or as
+    /// expressions, defaults, protobuf and JSON round trips.
+    #[test]
+    fn refine_section_validates_and_round_trips() {
+        let s = g06_refine_spec("evaluations = 400\nobjective = 0\nconstraint = 1\nstarts = 2")
+            .unwrap();
+        let r = s.refine.as_ref().unwrap();
+        assert_eq!((r.objective.as_str(), r.constraint.as_str()), ("0", "1"));
+        let v = s.validate().unwrap();
+        let c = v.refine.as_ref().unwrap();
+        assert_eq!(c.objective.text(), "f");
+        assert_eq!(c.constraint.as_ref().unwrap().text(), "v");
+        assert_eq!((c.evaluations, c.starts), (400, 2));
+        assert_eq!(c.initial_step, ascent_moo::refine::DEFAULT_INITIAL_STEP);
+        assert_eq!(JobSpec::try_from(pb::JobSpec::from(&s)).unwrap(), s);
+        let j = serde_json::to_string(&s).unwrap();
+        assert_eq!(serde_json::from_str::<JobSpec>(&j).unwrap(), s);
+        let t = toml::to_string_pretty(&s).unwrap();
+        assert_eq!(from_toml(&t).unwrap(), s, "{t}");
+        let s = g06_refine_spec(
+            "algorithm = \"pattern-search\"\nevaluations = 400\nobjective = \"f\"\nconstraint = \"g1 + g2\"\ninitial_step = 0.25\nmin_step = 1e-6",
+        )
+        .unwrap();
+        let c = s.validate().unwrap().refine.unwrap();
+        assert_eq!(c.constraint.unwrap().text(), "g1 + g2");
+        assert_eq!((c.initial_step, c.min_step), (0.25, 1e-6));
+        assert_eq!(JobSpec::try_from(pb::JobSpec::from(&s)).unwrap(), s);
+        assert!(zdt1_spec().validate().unwrap().refine.is_none());
+    }
+
+    /// Bad `[refine]` values are refused with an error naming the field.
+    #[test]
+    fn bad_refine_values_name_the_field() {
+        let cases: &[(&str, &str, &str)] = &[
+            (
+                "evaluations = 400\nobjective = 2",
+                "refine.objective",
+                "out of range",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nconstraint = 7",
+                "refine.constraint",
+                "out of range",
+            ),
+            (
+                "evaluations = 400\nobjective = \"f9\"",
+                "refine.objective",
+                "f9",
+            ),
+            (
+                "evaluations = 400\nobjective = \"\"",
+                "refine.objective",
+                "missing",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nconstraint = \"q\"",
+                "refine.constraint",
+                "q",
+            ),
+            (
+                "evaluations = 0\nobjective = 0",
+                "refine.evaluations",
+                "> 0",
+            ),
+            (
+                "evaluations = 3\nobjective = 0",
+                "refine.evaluations",
+                "fewer than one poll",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nstarts = 0",
+                "refine.starts",
+                ">= 1",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nalgorithm = \"cma-es\"",
+                "refine.algorithm",
+                "pattern-search",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ninitial_step = 1.5",
+                "refine.initial_step",
+                "(0, 1]",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ninitial_step = 0.0",
+                "refine.initial_step",
+                "(0, 1]",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nmin_step = 0.5",
+                "refine.min_step",
+                "initial_step",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nexpansion = 0.5",
+                "refine.expansion",
+                ">= 1",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ncontraction = 1.0",
+                "refine.contraction",
+                "(0, 1)",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ncontraction = nan",
+                "refine.contraction",
+                "finite",
+            ),
+        ];
+        for (body, field, needle) in cases {
+            let e = g06_refine_spec(body).unwrap().validate().unwrap_err();
+            assert_eq!(&e.field, field, "{body}: {e}");
+            assert!(e.to_string().contains(needle), "{body}: {e}");
+        }
+        // Parse-time errors: a negative index, an unknown key, a missing budget.
+        for (body, needle) in [
+            ("evaluations = 400\nobjective = -1", "negative"),
+            ("evaluations = 400\nobjective = 0\nstep = 0.1", "step"),
+            ("objective = 0", "evaluations"),
+        ] {
+            let e = g06_refine_spec(body).unwrap_err().to_string();
+            assert!(e.contains(needle), "{body}: {e}");
+        }
+        // Async archipelagos have no common end to refine from.
+        let mut s = g06_refine_spec("evaluations = 400\nobjective = 0").unwrap();
+        s.archipelago.mode = "async".into();
+        assert_eq!(s.validate().unwrap_err().field, "refine");
     }
 
     #[test]
