@@ -3,12 +3,16 @@
 //! and the total violation v, then a feasibility-first pattern search from the best front
 //! members) gives the same result bit for bit with one worker and with two, its polls reach
 //! the workers as one batch per iteration, its progress events carry the refinement, and its
-//! result's refinement section holds the start and refined points.
+//! result's refinement section holds the start and refined points; a coordinator killed in
+//! the middle of the refinement resumes it from its checkpoint bit for bit.
 
-use ascent_e2e::{job, result_hash, run_job, Cluster};
+use ascent_coordinator::jobs::is_terminal;
+use ascent_e2e::{connect, job, result_hash, run_job, strings, temp_dir, Cluster, Proc};
 use ascent_proto::pb;
+use ascent_proto::pb::coordinator_client::CoordinatorClient;
 use ascent_shared::benchmarks::G06_F_STAR;
-use std::time::Instant;
+use std::time::{Duration, Instant};
+use tonic::transport::Channel;
 
 /// The g06 job of these tests: two NSGA-II islands of 20 on (f, v) for `generations`, then
 /// `[refine]` with `starts` searches and `evaluations` in all.
@@ -134,4 +138,175 @@ async fn refine_g06_same_result_on_one_and_two_workers() {
         result_hash(&results[1]),
         "whole result"
     );
+}
+
+/// A worker of one thread that takes 5 ms longer per batch (`ASCENT_WORKER_FAULTS=delay-ms=5`),
+/// so that a refinement lasts long enough to kill the coordinator in the middle of it.
+fn slow_worker() -> Proc {
+    Proc::spawn_with(
+        "ascent-worker",
+        &strings(&["--listen", "127.0.0.1:0", "--threads", "1"]),
+        &[("ASCENT_WORKER_FAULTS", "delay-ms=5")],
+        1,
+    )
+    .0
+}
+
+/// A coordinator on `listen` with static workers, checkpointing at every boundary.
+fn coordinator(listen: &str, run_dir: &std::path::Path, workers: &[Proc]) -> Proc {
+    let mut args = strings(&["--listen", listen, "--checkpoint-interval-s", "0"]);
+    args.push("--run-dir".into());
+    args.push(run_dir.display().to_string());
+    for w in workers {
+        args.push("--worker".into());
+        args.push(w.url());
+    }
+    Proc::spawn("ascent-coordinator", &args)
+}
+
+async fn wait_for_workers(c: &mut CoordinatorClient<Channel>, n: usize) {
+    let t0 = Instant::now();
+    loop {
+        let ws = c
+            .list_workers(pb::ListWorkersRequest {})
+            .await
+            .expect("list workers")
+            .into_inner()
+            .workers;
+        if ws.iter().filter(|w| w.healthy).count() >= n {
+            return;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(30), "workers: {ws:?}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+fn signal_all(procs: &[Proc], sig: &str) {
+    for p in procs {
+        let st = std::process::Command::new("kill")
+            .args([sig, &p.child.id().to_string()])
+            .status()
+            .expect("run kill");
+        assert!(st.success(), "kill {sig}");
+    }
+}
+
+/// Follows a job's events until `stop(event)` or the end of the stream (bounded: 120 s).
+async fn watch_until(
+    c: &mut CoordinatorClient<Channel>,
+    id: &str,
+    mut stop: impl FnMut(&pb::ProgressEvent) -> bool,
+) -> Vec<pb::ProgressEvent> {
+    let mut stream = c
+        .watch_job(pb::JobId { job_id: id.into() })
+        .await
+        .expect("watch")
+        .into_inner();
+    let mut events = Vec::new();
+    while let Some(ev) = tokio::time::timeout(Duration::from_secs(120), stream.message())
+        .await
+        .expect("event within 120 s")
+        .expect("event")
+    {
+        let done = stop(&ev);
+        events.push(ev);
+        if done {
+            break;
+        }
+    }
+    events
+}
+
+/// A coordinator killed (SIGKILL) in the middle of the refinement and started again on the
+/// same address and run directory resumes the job from the checkpoint of a refinement
+/// iteration, and its result equals an uninterrupted run's bit for bit (refinement section,
+/// populations, front, evaluations: [`result_hash`]).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn killed_coordinator_resumes_refinement_bit_for_bit() {
+    let spec = job(&g06_refine_toml(30, 10_000, 2));
+    let run_dir = temp_dir("refine-restart");
+    let workers = vec![slow_worker(), slow_worker()];
+    let mut coord = coordinator("127.0.0.1:0", &run_dir, &workers);
+    let mut c = connect(&coord.url()).await;
+    wait_for_workers(&mut c, 2).await;
+    let (clean, _) = run_job(&mut c, &spec, |_| {}).await;
+    assert_eq!(
+        clean.state,
+        pb::JobState::Succeeded as i32,
+        "{}",
+        clean.message
+    );
+    let clean_rf = clean.refinement.as_ref().expect("refinement");
+    assert!(clean_rf.iterations > 200, "{clean_rf:?}");
+    let id = c
+        .submit_job(pb::SubmitJobRequest {
+            spec: Some(pb::JobSpec::from(&spec)),
+            ..Default::default()
+        })
+        .await
+        .expect("submit")
+        .into_inner()
+        .job_id;
+    let kill_at = 60;
+    watch_until(&mut c, &id, |e| {
+        e.refinement
+            .as_ref()
+            .is_some_and(|p| p.iteration >= kill_at)
+    })
+    .await;
+    // Pause the workers so that the job cannot end between the check and the kill.
+    signal_all(&workers, "-STOP");
+    let summary = c
+        .get_job(pb::JobId { job_id: id.clone() })
+        .await
+        .expect("get job")
+        .into_inner()
+        .summary
+        .expect("summary");
+    let addr = coord.addr.clone();
+    coord.kill();
+    signal_all(&workers, "-CONT");
+    assert!(
+        !is_terminal(pb::JobState::try_from(summary.state).unwrap_or_default()),
+        "the job ended before the kill: make the refinement longer"
+    );
+    let t0 = Instant::now();
+    while std::net::TcpListener::bind(&addr).is_err() && t0.elapsed() < Duration::from_secs(10) {
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let coord = coordinator(&addr, &run_dir, &workers);
+    assert_eq!(coord.addr, addr);
+    let mut c = connect(&coord.url()).await;
+    wait_for_workers(&mut c, 2).await;
+    let events = watch_until(&mut c, &id, |_| false).await;
+    let resumed = c
+        .get_result(pb::JobId { job_id: id })
+        .await
+        .expect("result")
+        .into_inner();
+    assert_eq!(
+        resumed.state,
+        pb::JobState::Succeeded as i32,
+        "{}",
+        resumed.message
+    );
+    assert_eq!(resumed.restarts, 1, "{}", resumed.message);
+    let resume = events
+        .iter()
+        .find(|e| {
+            e.message
+                .contains("resumed from the checkpoint of generation")
+        })
+        .expect("a resume event");
+    eprintln!("{}", resume.message);
+    assert!(
+        resume.message.contains("refinement iteration"),
+        "resumed from a generation, not from the refinement: {}",
+        resume.message
+    );
+    assert_eq!(resumed.resumed_from_generation, 30);
+    assert_eq!(refinement_bits(&resumed), refinement_bits(&clean));
+    assert_eq!(result_hash(&resumed), result_hash(&clean), "whole result");
+    drop(coord);
+    let _ = std::fs::remove_dir_all(&run_dir);
 }
