@@ -110,7 +110,7 @@ pub struct JobSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RefineSpec {
-    /// `pattern-search`.
+    /// `rotating-search` (default) or `pattern-search`.
     #[serde(default = "default_refine_algorithm")]
     pub algorithm: String,
     /// Evaluation budget of the refinement (> 0).
@@ -138,7 +138,8 @@ pub struct RefineSpec {
     /// Step factor after a success, >= 1; default 2.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub expansion: Option<f64>,
-    /// Step factor after a failure, in (0, 1); default 0.5.
+    /// Step factor after a failure, in (0, 1); default 0.95 (`rotating-search`) or 0.5
+    /// (`pattern-search`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contraction: Option<f64>,
 }
@@ -207,7 +208,7 @@ fn refine_target(
 }
 
 fn default_refine_algorithm() -> String {
-    "pattern-search".into()
+    "rotating-search".into()
 }
 fn default_starts() -> u32 {
     1
@@ -1086,7 +1087,7 @@ pub fn validate_refine(
     }
     let contraction = finite(
         "contraction",
-        r.contraction.unwrap_or(refine::DEFAULT_CONTRACTION),
+        r.contraction.unwrap_or(algorithm.default_contraction()),
     )?;
     if !(contraction > 0.0 && contraction < 1.0) {
         return Err(err(
@@ -1379,7 +1380,7 @@ impl From<&JobSpec> for pb::JobSpec {
 }
 
 /// The `[refine]` section of a request: 0 (proto's unset) is the default of `starts` and of
-/// the step parameters, an empty algorithm `pattern-search`.
+/// the step parameters, an empty algorithm `rotating-search`.
 fn refine_from_pb(r: pb::RefineSpec) -> Result<RefineSpec, SpecError> {
     let pb::RefineSpec {
         algorithm,
@@ -1682,6 +1683,11 @@ mod tests {
         assert_eq!(c.constraint.as_ref().unwrap().text(), "v");
         assert_eq!((c.evaluations, c.starts), (400, 2));
         assert_eq!(c.initial_step, ascent_moo::refine::DEFAULT_INITIAL_STEP);
+        assert_eq!(
+            c.algorithm,
+            ascent_moo::refine::RefineAlgorithm::RotatingSearch
+        );
+        assert_eq!(c.contraction, 0.95);
         assert_eq!(JobSpec::try_from(pb::JobSpec::from(&s)).unwrap(), s);
         let j = serde_json::to_string(&s).unwrap();
         assert_eq!(serde_json::from_str::<JobSpec>(&j).unwrap(), s);
@@ -1692,6 +1698,7 @@ mod tests {
         )
         .unwrap();
         let c = s.validate().unwrap().refine.unwrap();
+        assert_eq!(c.contraction, 0.5, "pattern-search's default");
         assert_eq!(c.constraint.unwrap().text(), "g1 + g2");
         assert_eq!((c.initial_step, c.min_step), (0.25, 1e-6));
         assert_eq!(JobSpec::try_from(pb::JobSpec::from(&s)).unwrap(), s);

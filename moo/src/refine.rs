@@ -1,7 +1,16 @@
 //! Local refinement after the global stages (issue #24): a batched, derivative-free,
 //! feasibility-first local search from the best individuals of the final front.
 //!
-//! **Algorithm** (`pattern-search`): a compass / generalised pattern search (Torczon 1997;
+//! **Algorithms**: `rotating-search` (the default) and `pattern-search` poll the same way, 2n
+//! points around the centre in one batch, and differ in the directions: the coordinate
+//! directions for `pattern-search`, the columns of a Householder matrix that turns every
+//! iteration for `rotating-search` ([`RefineAlgorithm::RotatingSearch`]; the OrthoMADS
+//! directions). Feasibility first turns an active curved constraint into a barrier, and at a
+//! corner of the feasible set no fixed direction may be both feasible and descending: the
+//! coordinate search then stalls (Kolda, Lewis and Torczon 2003, section 8), the turning one
+//! keeps finding descent (tests: Rosen-Suzuki from five starts).
+//!
+//! `pattern-search` is a compass / generalised pattern search (Torczon 1997;
 //! Kolda, Lewis and Torczon 2003, "Optimization by direct search", section 3) with a complete
 //! poll. Each search keeps a centre `x` and a relative step `s`; its poll is the 2n points
 //! `x +/- s (ub_j - lb_j) e_j` (coordinate directions scaled to the bounds), each clipped into
@@ -41,17 +50,26 @@ use std::cmp::Ordering;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RefineAlgorithm {
-    /// Compass / generalised pattern search with a complete 2n poll (module documentation).
+    /// Compass / generalised pattern search with a complete 2n poll along the coordinate
+    /// directions (module documentation).
     PatternSearch,
+    /// The same search with the 2n poll directions `+/-` the columns of a Householder matrix
+    /// `I - 2 v v^T` that turns every iteration, `v` the normalised `2 h - 1` of the
+    /// iteration's point `h` of a Halton sequence (the OrthoMADS directions, Abramson, Audet,
+    /// Dennis and Le Digabel 2009, without its mesh): over the iterations the directions
+    /// become dense on the sphere, so a search on an active curved constraint, where no
+    /// coordinate direction is both feasible and descending, still finds one.
+    RotatingSearch,
 }
 
 impl RefineAlgorithm {
     /// The names accepted by [`RefineAlgorithm::parse`], for messages.
-    pub const KNOWN: &'static str = "\"pattern-search\"";
+    pub const KNOWN: &'static str = "\"rotating-search\", \"pattern-search\"";
 
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "pattern-search" => Some(Self::PatternSearch),
+            "rotating-search" => Some(Self::RotatingSearch),
             _ => None,
         }
     }
@@ -59,8 +77,62 @@ impl RefineAlgorithm {
     pub fn name(self) -> &'static str {
         match self {
             Self::PatternSearch => "pattern-search",
+            Self::RotatingSearch => "rotating-search",
         }
     }
+
+    /// The step factor after an unsuccessful poll when `[refine]` gives none.
+    pub fn default_contraction(self) -> f64 {
+        match self {
+            Self::PatternSearch => DEFAULT_CONTRACTION,
+            Self::RotatingSearch => DEFAULT_ROTATING_CONTRACTION,
+        }
+    }
+}
+
+/// The first `n` primes (the Halton bases).
+fn primes(n: usize) -> Vec<u64> {
+    let mut out: Vec<u64> = Vec::with_capacity(n);
+    let mut k = 2u64;
+    while out.len() < n {
+        if out
+            .iter()
+            .take_while(|p| *p * *p <= k)
+            .all(|p| !k.is_multiple_of(*p))
+        {
+            out.push(k);
+        }
+        k += 1;
+    }
+    out
+}
+
+/// The radical inverse of `i` in base `b` (a Halton coordinate, in [0, 1)).
+fn radical_inverse(mut i: u64, b: u64) -> f64 {
+    let (mut r, mut f) = (0.0, 1.0 / b as f64);
+    while i > 0 {
+        r += f * (i % b) as f64;
+        i /= b;
+        f /= b as f64;
+    }
+    r
+}
+
+/// The unit vector of iteration `t` (from 1) of a rotating search in `n` dimensions: the
+/// normalised `2 h_t - 1` of Halton point `h_t` (bases the first `n` primes); `e_1` when that
+/// vanishes.
+fn halton_direction(t: u64, bases: &[u64]) -> Vec<f64> {
+    let mut v: Vec<f64> = bases
+        .iter()
+        .map(|b| 2.0 * radical_inverse(t, *b) - 1.0)
+        .collect();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm > 0.0 {
+        v.iter_mut().for_each(|x| *x /= norm);
+    } else if let Some(x) = v.first_mut() {
+        *x = 1.0;
+    }
+    v
 }
 
 /// A validated refinement (the job spec's `[refine]`).
@@ -89,7 +161,12 @@ pub struct RefineConfig {
 pub const DEFAULT_INITIAL_STEP: f64 = 0.1;
 pub const DEFAULT_MIN_STEP: f64 = 1e-9;
 pub const DEFAULT_EXPANSION: f64 = 2.0;
+/// Default contraction of `pattern-search` ([`RefineAlgorithm::default_contraction`]).
 pub const DEFAULT_CONTRACTION: f64 = 0.5;
+/// Default contraction of `rotating-search`: a slow shrink leaves the turning directions
+/// more polls at each scale (g06 and Rosen-Suzuki, moo/src/refine.rs tests: errors 10 and 2
+/// times smaller than with 0.5 at 2 to 8 times the evaluations).
+pub const DEFAULT_ROTATING_CONTRACTION: f64 = 0.95;
 
 /// A raw vector seen through a refinement: its objective, its constraint value and the
 /// violation `max(constraint, 0)` (infinite for a failed evaluation or a NaN).
@@ -260,6 +337,15 @@ pub struct Refinement {
     config: RefineConfig,
     bounds: Bounds,
     state: RefineState,
+    /// Halton bases of [`RefineAlgorithm::RotatingSearch`] (empty for the coordinate search).
+    bases: Vec<u64>,
+}
+
+fn bases_for(algorithm: RefineAlgorithm, n: usize) -> Vec<u64> {
+    match algorithm {
+        RefineAlgorithm::PatternSearch => vec![],
+        RefineAlgorithm::RotatingSearch => primes(n),
+    }
 }
 
 /// The starts of a refinement: the `config.starts` best `candidates` (island, point) under
@@ -338,6 +424,7 @@ impl Refinement {
             });
         }
         let mut r = Self {
+            bases: bases_for(config.algorithm, bounds.dim()),
             config,
             bounds,
             state: RefineState {
@@ -372,6 +459,7 @@ impl Refinement {
             }
         }
         Ok(Self {
+            bases: bases_for(config.algorithm, bounds.dim()),
             config,
             bounds,
             state,
@@ -402,6 +490,25 @@ impl Refinement {
     fn poll(&self, s: &Search) -> Vec<Vec<f64>> {
         let x = &s.centre.x;
         let mut out = Vec::with_capacity(2 * x.len());
+        if !self.bases.is_empty() {
+            // Columns of H = I - 2 v v^T in the range-scaled coordinates, + then -.
+            let v = halton_direction(s.iterations + 1, &self.bases);
+            for (i, vi) in v.iter().enumerate() {
+                for sign in [1.0, -1.0] {
+                    let p: Vec<f64> = (0..x.len())
+                        .map(|j| {
+                            let (lo, hi) = (self.bounds.lower[j], self.bounds.upper[j]);
+                            let h = f64::from(u8::from(i == j)) - 2.0 * v[j] * vi;
+                            (x[j] + sign * s.step * h * (hi - lo)).clamp(lo, hi)
+                        })
+                        .collect();
+                    if &p != x {
+                        out.push(p);
+                    }
+                }
+            }
+            return out;
+        }
         for j in 0..x.len() {
             let (lo, hi) = (self.bounds.lower[j], self.bounds.upper[j]);
             let d = s.step * (hi - lo);
@@ -553,12 +660,21 @@ pub fn refine_in_process(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ascent_shared::benchmarks::{Benchmark, BenchmarkKind, G06_F_STAR};
+    use ascent_shared::benchmarks::{Benchmark, BenchmarkKind, G06_F_STAR, G06_X_STAR};
     use ascent_shared::Problem;
 
     fn config(names: &[String], evaluations: u64, starts: usize) -> RefineConfig {
+        config_with(RefineAlgorithm::PatternSearch, names, evaluations, starts)
+    }
+
+    fn config_with(
+        algorithm: RefineAlgorithm,
+        names: &[String],
+        evaluations: u64,
+        starts: usize,
+    ) -> RefineConfig {
         RefineConfig {
-            algorithm: RefineAlgorithm::PatternSearch,
+            algorithm,
             objective: crate::objective::parse("f", names).unwrap(),
             constraint: Some(crate::objective::parse("v", names).unwrap()),
             evaluations,
@@ -566,11 +682,20 @@ mod tests {
             initial_step: DEFAULT_INITIAL_STEP,
             min_step: DEFAULT_MIN_STEP,
             expansion: DEFAULT_EXPANSION,
-            contraction: DEFAULT_CONTRACTION,
+            contraction: algorithm.default_contraction(),
         }
     }
 
     fn run(kind: BenchmarkKind, start: &[f64], evaluations: u64) -> Refinement {
+        run_with(RefineAlgorithm::PatternSearch, kind, start, evaluations)
+    }
+
+    fn run_with(
+        algorithm: RefineAlgorithm,
+        kind: BenchmarkKind,
+        start: &[f64],
+        evaluations: u64,
+    ) -> Refinement {
         let p = Benchmark::new(kind);
         let names = kind.raw_names(0);
         let eval = |x: &[f64]| {
@@ -580,7 +705,7 @@ mod tests {
         };
         let (raw, feasible) = eval(start);
         let r = Refinement::new(
-            config(&names, evaluations, 1),
+            config_with(algorithm, &names, evaluations, 1),
             p.bounds().clone(),
             vec![(
                 0,
@@ -620,7 +745,10 @@ mod tests {
     }
 
     /// Rosen-Suzuki (Rosen and Suzuki 1965; Hock and Schittkowski 43: f* = -44 at (0, 1, 2, -1),
-    /// two constraints active) from the origin: f* within 1e-3 with v = 0, x within 1e-2.
+    /// two constraints active) from the origin, HS 43's start: f* within 1e-3 with v = 0, x
+    /// within 1e-2. (Measured: exactly the optimum after 264 evaluations, because the first
+    /// step, 0.1 of the range [-10, 10] = 2, puts the optimum on the poll lattice; from other
+    /// starts the coordinate search stalls, see the rotating-search test.)
     #[test]
     fn val_pattern_search_reaches_rosen_suzuki_optimum() {
         let r = run(BenchmarkKind::RosenSuzuki, &[0.0; 4], 20_000);
@@ -635,6 +763,93 @@ mod tests {
         for (a, b) in s.centre.x.iter().zip([0.0, 1.0, 2.0, -1.0]) {
             assert!((a - b).abs() < 1e-2, "x = {:?}", s.centre.x);
         }
+    }
+
+    /// The five starts of the rotating-search tests, per benchmark.
+    const RS_STARTS: [[f64; 4]; 5] = [
+        [0.0; 4],
+        [1.3, -2.7, 0.4, 3.1],
+        [-5.0, 5.0, -5.0, 5.0],
+        [0.5; 4],
+        [9.0; 4],
+    ];
+    const G06_STARTS: [[f64; 2]; 5] = [
+        [15.05, 5.0],
+        [20.0, 10.0],
+        [14.3, 1.2],
+        [50.0, 50.0],
+        [13.5, 3.0],
+    ];
+
+    /// The rotating search (default contraction 0.95, 20,000 evaluations) reaches g06's f*
+    /// (Floudas and Pardalos 1987; CEC 2006, Liang et al. 2006) within 1e-3 with v = 0 from
+    /// five starts, three of them infeasible ((20, 10), (50, 50), (13.5, 3)); measured
+    /// errors 6e-5 to 6.8e-4 after 3,936 to 4,632 evaluations, every search stopped by the mesh.
+    #[test]
+    fn val_rotating_search_reaches_g06_from_five_starts() {
+        for x0 in G06_STARTS {
+            let r = run_with(
+                RefineAlgorithm::RotatingSearch,
+                BenchmarkKind::G06,
+                &x0,
+                20_000,
+            );
+            let s = &r.searches()[0];
+            let (f, v) = (s.centre.raw[0], s.centre.raw[1]);
+            eprintln!(
+                "g06 from {x0:?}: error {:.3e}, v = {v:e}, x = {:?}, {} evaluations, {:?}",
+                f - G06_F_STAR,
+                s.centre.x,
+                s.evaluations,
+                s.status
+            );
+            assert_eq!(v, 0.0, "from {x0:?}");
+            assert!((f - G06_F_STAR).abs() < 1e-3, "from {x0:?}: f = {f}");
+            for (a, b) in s.centre.x.iter().zip(G06_X_STAR) {
+                assert!((a - b).abs() < 1e-4, "from {x0:?}: x = {:?}", s.centre.x);
+            }
+        }
+    }
+
+    /// The rotating search reaches Rosen-Suzuki's f* = -44 (Hock and Schittkowski 43) within
+    /// 1.5e-2 with v = 0, x within 0.05 of (0, 1, 2, -1), from five starts (measured errors
+    /// 2.9e-3 to 9.6e-3, 7,408 to 10,592 evaluations): the optimum sits where two curved
+    /// constraints meet, and a feasibility-first direct search closes in on such a corner only
+    /// as its directions fill the sphere. The coordinate search stalls there from any start off
+    /// the lattice of its first steps: from (1.3, -2.7, 0.4, 3.1) it stops by the mesh at
+    /// f = -41.95 (docs/jobs.md, "[refine]").
+    #[test]
+    fn val_rotating_search_reaches_rosen_suzuki_from_five_starts() {
+        for x0 in RS_STARTS {
+            let r = run_with(
+                RefineAlgorithm::RotatingSearch,
+                BenchmarkKind::RosenSuzuki,
+                &x0,
+                20_000,
+            );
+            let s = &r.searches()[0];
+            let (f, v) = (s.centre.raw[0], s.centre.raw[1]);
+            eprintln!(
+                "rosen-suzuki from {x0:?}: error {:.3e}, v = {v:e}, x = {:?}, {} evaluations, {:?}",
+                f + 44.0,
+                s.centre.x,
+                s.evaluations,
+                s.status
+            );
+            assert_eq!(v, 0.0, "from {x0:?}");
+            assert!((f + 44.0).abs() < 1.5e-2, "from {x0:?}: f = {f}");
+            for (a, b) in s.centre.x.iter().zip([0.0, 1.0, 2.0, -1.0]) {
+                assert!((a - b).abs() < 0.05, "from {x0:?}: x = {:?}", s.centre.x);
+            }
+        }
+        let r = run(BenchmarkKind::RosenSuzuki, &RS_STARTS[1], 20_000);
+        let s = &r.searches()[0];
+        assert_eq!(s.status, SearchStatus::Mesh);
+        assert!(
+            s.centre.raw[0] > -42.0,
+            "the coordinate search's stall: {:?}",
+            s.centre
+        );
     }
 
     /// Deb's rules on hand-made scores; polls are 2n clipped points in one batch; the budget

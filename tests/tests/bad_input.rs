@@ -207,6 +207,54 @@ fn spec_cases() -> Vec<Case> {
         "archipelago.edges[0].destination",
         "island 5 does not exist (2 islands)",
     ));
+    // `[refine]` (docs/jobs.md): ZDT1 has 2 objectives and 30 variables (a poll: 60 points).
+    let refine = |f: &dyn Fn(&mut ascent_coordinator::spec::RefineSpec)| {
+        let mut s = valid();
+        let mut r = ascent_coordinator::spec::RefineSpec {
+            algorithm: "pattern-search".into(),
+            evaluations: 1000,
+            starts: 1,
+            objective: "0".into(),
+            constraint: String::new(),
+            initial_step: None,
+            min_step: None,
+            expansion: None,
+            contraction: None,
+        };
+        f(&mut r);
+        s.refine = Some(r);
+        s
+    };
+    v.push(case(
+        "refine_objective_out_of_range",
+        refine(&|r| r.objective = "2".into()),
+        "refine.objective",
+        "index 2 is out of range: the final stage has 2 objectives (f1, f2)",
+    ));
+    v.push(case(
+        "refine_unknown_constraint",
+        refine(&|r| r.constraint = "g7".into()),
+        "refine.constraint",
+        "g7",
+    ));
+    v.push(case(
+        "refine_budget_below_one_poll",
+        refine(&|r| r.evaluations = 59),
+        "refine.evaluations",
+        "fewer than one poll of 2 x 30 = 60 points",
+    ));
+    v.push(case(
+        "refine_unknown_algorithm",
+        refine(&|r| r.algorithm = "simplex".into()),
+        "refine.algorithm",
+        "\"pattern-search\"",
+    ));
+    v.push(case(
+        "refine_contraction_above_1",
+        refine(&|r| r.contraction = Some(1.5)),
+        "refine.contraction",
+        "must be in (0, 1), got 1.5",
+    ));
     v
 }
 
@@ -281,6 +329,19 @@ async fn run_case(name: &str) {
         assert!(!id.is_empty());
     })
     .await
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn refine_bad_values() {
+    for name in [
+        "refine_objective_out_of_range",
+        "refine_unknown_constraint",
+        "refine_budget_below_one_poll",
+        "refine_unknown_algorithm",
+        "refine_contraction_above_1",
+    ] {
+        run_case(name).await;
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

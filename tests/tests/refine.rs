@@ -35,7 +35,6 @@ pub fn g06_refine_toml(generations: u32, evaluations: u64, starts: u32) -> Strin
         [stop]
         generations = {generations}
         [refine]
-        algorithm = "pattern-search"
         evaluations = {evaluations}
         starts = {starts}
         objective = 0
@@ -64,9 +63,9 @@ fn refinement_bits(r: &pb::JobResult) -> Vec<u64> {
 }
 
 /// One worker and two workers (static, one thread each) give the same result bit for bit,
-/// refinement included; the refinement reaches g06's optimum f* = -6961.81387558015 (Floudas
-/// and Pardalos 1987; CEC 2006 problem g06, Liang et al. 2006) within 0.05 with v = 0, within
-/// its budget, and its points are feasible.
+/// refinement included; the refinement (the default `rotating-search`) reaches g06's optimum
+/// f* = -6961.81387558015 (Floudas and Pardalos 1987; CEC 2006 problem g06, Liang et al.
+/// 2006) within 0.01 with v = 0, within its budget, and its points are feasible.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn refine_g06_same_result_on_one_and_two_workers() {
     let spec = job(&g06_refine_toml(30, 10_000, 2));
@@ -92,7 +91,7 @@ async fn refine_g06_same_result_on_one_and_two_workers() {
             best.x,
             r.evaluations
         );
-        assert_eq!(rf.algorithm, "pattern-search");
+        assert_eq!(rf.algorithm, "rotating-search", "the default");
         assert_eq!((rf.objective.as_str(), rf.constraint.as_str()), ("f", "v"));
         assert_eq!(rf.points.len(), 2);
         assert!(rf.evaluations <= 10_000 && rf.evaluations > 0);
@@ -109,7 +108,7 @@ async fn refine_g06_same_result_on_one_and_two_workers() {
             assert_eq!(p.f, vec![p.objective, p.constraint]);
         }
         assert_eq!(best.constraint, 0.0);
-        assert!((best.objective - G06_F_STAR).abs() < 0.05, "{best:?}");
+        assert!((best.objective - G06_F_STAR).abs() < 0.01, "{best:?}");
         // Progress: events with the refinement, iterations counting up, the final one last.
         let prog: Vec<&pb::RefinementProgress> = events
             .iter()
@@ -124,7 +123,7 @@ async fn refine_g06_same_result_on_one_and_two_workers() {
         );
         assert!(events.iter().any(|e| e
             .message
-            .starts_with("refinement: pattern-search from the 2 best")));
+            .starts_with("refinement: rotating-search from the 2 best")));
         assert!(r.message.contains("refinement:"), "{}", r.message);
         results.push(r);
     }
