@@ -343,7 +343,39 @@ fn print_result_summary(r: &pb::JobResult, watched: bool) {
     if !r.message.is_empty() && !watched {
         eprintln!("{}", r.message);
     }
+    print_refinement_summary(r);
     print_verification_summary(r);
+}
+
+/// The job's refinement (`[refine]`): one line per start, before and after.
+pub(crate) fn print_refinement_summary(r: &pb::JobResult) {
+    let Some(rf) = &r.refinement else {
+        return;
+    };
+    let constraint = if rf.constraint.is_empty() {
+        "none".to_string()
+    } else {
+        format!("{:?} <= 0", rf.constraint)
+    };
+    eprintln!(
+        "refinement ({}; minimise {:?}, constraint {constraint}): {} of {} evaluations, {} iterations",
+        rf.algorithm, rf.objective, rf.evaluations, rf.budget, rf.iterations
+    );
+    for (k, p) in rf.points.iter().enumerate() {
+        eprintln!(
+            "  {}start {k} (island {}): objective {:.10e} -> {:.10e}, constraint {:.3e} -> {:.3e}{}, {} evaluations, stopped by {}; x = {}",
+            if k as u32 == rf.best { "best: " } else { "" },
+            p.island,
+            p.start_objective,
+            p.objective,
+            p.start_constraint,
+            p.constraint,
+            if p.feasible { " (feasible)" } else { " (infeasible)" },
+            p.evaluations,
+            p.stopped,
+            fmt_vec(&p.x)
+        );
+    }
 }
 
 /// The job's verification: one line per re-flight of each verified individual.

@@ -65,6 +65,44 @@ pub fn event_json(e: &pb::ProgressEvent) -> serde_json::Value {
             "diversity": i.diversity,
         })).collect::<Vec<_>>(),
         "migrations": e.migrations.iter().map(migration_json).collect::<Vec<_>>(),
+        "refinement": e.refinement.as_ref().map(|p| json!({
+            "iteration": p.iteration, "evaluations": p.evaluations, "budget": p.budget,
+            "best_objective": finite_or_null(p.best_objective),
+            "best_constraint": finite_or_null(p.best_constraint),
+            "best_feasible": p.best_feasible, "active": p.active, "starts": p.starts,
+        })),
+    })
+}
+
+/// A float as JSON, non-finite ones as null (JSON has no NaN or infinity).
+fn finite_or_null(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+/// JSON form of a job's refinement (`result.json`'s `refinement`): the search settings and
+/// totals, then per start the start point and the refined point (x, raw vector, objective and
+/// constraint values), feasibility, the final stage's objectives, and why the search stopped.
+pub fn refinement_json(r: &pb::Refinement) -> serde_json::Value {
+    let num = finite_or_null;
+    let nums = |xs: &[f64]| xs.iter().map(|&x| num(x)).collect::<Vec<_>>();
+    json!({
+        "algorithm": r.algorithm, "objective": r.objective, "constraint": r.constraint,
+        "evaluations": r.evaluations, "budget": r.budget, "iterations": r.iterations,
+        "best": r.best,
+        "points": r.points.iter().map(|p| json!({
+            "island": p.island,
+            "start": { "x": p.start_x, "raw": nums(&p.start_raw),
+                       "objective": num(p.start_objective), "constraint": num(p.start_constraint) },
+            "refined": { "x": p.x, "raw": nums(&p.raw), "f": nums(&p.f),
+                         "objective": num(p.objective), "constraint": num(p.constraint) },
+            "feasible": p.feasible, "problem_feasible": p.problem_feasible,
+            "evaluations": p.evaluations, "iterations": p.iterations,
+            "improvements": p.improvements, "step": p.step, "stopped": p.stopped,
+        })).collect::<Vec<_>>(),
     })
 }
 
@@ -127,6 +165,7 @@ pub fn result_json(r: &pb::JobResult) -> serde_json::Value {
         "fitness_version": r.fitness_version,
         "verification_quantities": r.verification_quantities,
         "verification": r.verification.iter().map(verification_json).collect::<Vec<_>>(),
+        "refinement": r.refinement.as_ref().map(refinement_json),
     })
 }
 

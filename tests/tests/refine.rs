@@ -69,6 +69,14 @@ fn refinement_bits(r: &pb::JobResult) -> Vec<u64> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn refine_g06_same_result_on_one_and_two_workers() {
     let spec = job(&g06_refine_toml(30, 10_000, 2));
+    // The shipped example is this job.
+    let example = job(&std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/jobs/g06-refine.toml"),
+    )
+    .expect("examples/jobs/g06-refine.toml"));
+    let mut named = example.clone();
+    named.name = spec.name.clone();
+    assert_eq!(named, spec, "examples/jobs/g06-refine.toml");
     let mut results = Vec::new();
     for n in [1, 2] {
         let cluster = Cluster::start_static(n, 1).await;
@@ -125,6 +133,34 @@ async fn refine_g06_same_result_on_one_and_two_workers() {
             .message
             .starts_with("refinement: rotating-search from the 2 best")));
         assert!(r.message.contains("refinement:"), "{}", r.message);
+        // result.json and events.jsonl carry the refinement.
+        let dir = cluster.run_dir.join(&r.job_id);
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("result.json")).expect("result.json"),
+        )
+        .expect("result.json parses");
+        let jr = &json["refinement"];
+        assert_eq!(jr["evaluations"], serde_json::json!(rf.evaluations));
+        assert_eq!(jr["points"].as_array().map(|a| a.len()), Some(2));
+        assert_eq!(
+            jr["points"][rf.best as usize]["refined"]["objective"].as_f64(),
+            Some(best.objective)
+        );
+        assert_eq!(
+            jr["points"][rf.best as usize]["start"]["x"],
+            serde_json::json!(best.start_x)
+        );
+        let events = std::fs::read_to_string(dir.join("events.jsonl")).expect("events.jsonl");
+        let last_refine = events
+            .lines()
+            .rev()
+            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            .find(|e| !e["refinement"].is_null())
+            .expect("an events.jsonl line with the refinement");
+        assert_eq!(
+            last_refine["refinement"]["iteration"],
+            serde_json::json!(rf.iterations)
+        );
         results.push(r);
     }
     assert_eq!(
