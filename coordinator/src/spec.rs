@@ -888,6 +888,21 @@ impl JobSpec {
                     }
                     e
                 })?;
+                // Deb's constrained domination: the constraint must be an objective of every
+                // stage.
+                if let AlgorithmSpec::Nsga2(p) = &spec {
+                    if let Some(c) = p.constraint.filter(|&c| c >= st.exprs.len()) {
+                        return Err(err(
+                            format!("{field}.params.constraint"),
+                            format!(
+                                "objective index {c} is out of range: stage {si} has {} objectives ({}), indices 0 to {}",
+                                st.exprs.len(),
+                                st.names.join(", "),
+                                st.exprs.len() - 1
+                            ),
+                        ));
+                    }
+                }
             }
             let seed = island_seed(self.seed, i);
             algo::build(&spec, &info.bounds, n_obj0, pop, seed).map_err(|e| algo_err(&field, e))?;
@@ -1703,6 +1718,58 @@ mod tests {
         assert_eq!((c.initial_step, c.min_step), (0.25, 1e-6));
         assert_eq!(JobSpec::try_from(pb::JobSpec::from(&s)).unwrap(), s);
         assert!(zdt1_spec().validate().unwrap().refine.is_none());
+    }
+
+    /// NSGA-II's `params.constraint` (Deb's constrained domination) must index an objective
+    /// of every stage; set, it reaches the algorithm spec; through protobuf it stays an integer.
+    #[test]
+    fn nsga2_constraint_index_is_checked_against_every_stage() {
+        let t = |c: &str, stages: &str| {
+            from_toml(&format!(
+                r#"
+                name = "c"
+                [problem.benchmark]
+                name = "constr"
+                [[archipelago.islands]]
+                algorithm = "nsga2"
+                population = 20
+                params = {{ constraint = {c} }}
+                {stages}
+                [stop]
+                generations = 3
+                "#
+            ))
+            .unwrap()
+        };
+        let three = "[[stages]]\nstart_generation = 0\nobjectives = [\"f1\", \"f2\", \"v\"]";
+        let s = t("2", three);
+        let v = s.validate().unwrap();
+        match &v.islands[0].algorithm {
+            AlgorithmSpec::Nsga2(p) => assert_eq!(p.constraint, Some(2)),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            JobSpec::try_from(pb::JobSpec::from(&s))
+                .unwrap()
+                .validate()
+                .unwrap()
+                .islands[0]
+                .algorithm,
+            v.islands[0].algorithm
+        );
+        // The default objectives of constr are f1, f2: index 2 is out of range.
+        let e = t("2", "").validate().unwrap_err();
+        assert_eq!(e.field, "archipelago.islands[0].params.constraint", "{e}");
+        assert!(
+            e.message.contains("stage 0 has 2 objectives (f1, f2)"),
+            "{e}"
+        );
+        let two_stages =
+            format!("{three}\n[[stages]]\nstart_generation = 2\nobjectives = [\"f1\", \"f2\"]");
+        let e = t("2", &two_stages).validate().unwrap_err();
+        assert!(e.message.contains("stage 1"), "{e}");
+        let e = t("-1", three).validate().unwrap_err();
+        assert_eq!(e.field, "archipelago.islands[0].params", "{e}");
     }
 
     /// Bad `[refine]` values are refused with an error naming the field.

@@ -156,7 +156,8 @@ fn spec_json() {
             cr: 0.95,
             eta_c: 10.0,
             m: 0.01,
-            eta_m: 50.0
+            eta_m: 50.0,
+            constraint: None,
         })
     );
     let s: AlgorithmSpec = serde_json::from_str(

@@ -13,7 +13,15 @@
 //!   `f, v, g1, g2, g3`;
 //! - `constr` (Deb 2001, Deb, Pratap, Agarwal and Meyarivan 2002): bi-objective, two variables,
 //!   raw `f1, f2, v, g1, g2`; Pareto front f2 = (7 - 9 f1) / f1 for f1 in [7/18, 2/3] and
-//!   f2 = 1 / f1 for f1 in [2/3, 1].
+//!   f2 = 1 / f1 for f1 in [2/3, 1];
+//! - `tnk` (Tanaka et al. 1995; Deb 2001): bi-objective, x in [0, pi]^2, f = x, raw
+//!   `f1, f2, v, g1, g2`; g1 = 1 + 0.1 cos(16 atan(x1 / x2)) - x1^2 - x2^2 (written with
+//!   `atan2(x1, x2)`, equal for x2 > 0 and defined at the origin), g2 = (x1 - 0.5)^2 +
+//!   (x2 - 0.5)^2 - 0.5; the front is the part of g1 = 0 inside g2 <= 0 that is non-dominated
+//!   (disconnected), sampled by [`Benchmark::pareto_front`];
+//! - `srn` (Srinivas and Deb 1994): bi-objective, x in [-20, 20]^2, raw `f1, f2, v, g1, g2`;
+//!   Pareto set x1 = -2.5, x2 in [2.5, sqrt(218.75)], front f1 = 22.25 + t, f2 = -22.5 - t with
+//!   t = (x2 - 1)^2.
 //!
 //! Pure: no I/O.
 
@@ -38,6 +46,10 @@ pub enum BenchmarkKind {
     RosenSuzuki,
     /// CONSTR of Deb 2001 (two objectives, two inequality constraints).
     Constr,
+    /// TNK (Tanaka et al. 1995; two objectives, two inequality constraints).
+    Tnk,
+    /// SRN (Srinivas and Deb 1994; two objectives, two inequality constraints).
+    Srn,
 }
 
 impl BenchmarkKind {
@@ -54,6 +66,8 @@ impl BenchmarkKind {
             "g06" => Self::G06,
             "rosen-suzuki" => Self::RosenSuzuki,
             "constr" => Self::Constr,
+            "tnk" => Self::Tnk,
+            "srn" => Self::Srn,
             _ => return None,
         })
     }
@@ -70,16 +84,21 @@ impl BenchmarkKind {
             Self::G06 => "g06",
             Self::RosenSuzuki => "rosen-suzuki",
             Self::Constr => "constr",
+            Self::Tnk => "tnk",
+            Self::Srn => "srn",
         }
     }
 
     /// Every benchmark name [`BenchmarkKind::parse`] knows, comma-separated (for messages).
     pub const KNOWN: &'static str =
-        "zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, g06, rosen-suzuki, constr";
+        "zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, g06, rosen-suzuki, constr, tnk, srn";
 
     /// The constrained benchmarks (raw vector: objectives, `v`, then each g_i).
     pub fn is_constrained(self) -> bool {
-        matches!(self, Self::G06 | Self::RosenSuzuki | Self::Constr)
+        matches!(
+            self,
+            Self::G06 | Self::RosenSuzuki | Self::Constr | Self::Tnk | Self::Srn
+        )
     }
 
     /// The conventional number of objectives: 2 for ZDT, 3 for DTLZ; for the constrained
@@ -89,7 +108,7 @@ impl BenchmarkKind {
             Self::Dtlz1 | Self::Dtlz2 => 3,
             Self::G06 => 4,
             Self::RosenSuzuki => 5,
-            Self::Constr => 5,
+            Self::Constr | Self::Tnk | Self::Srn => 5,
             _ => 2,
         }
     }
@@ -100,7 +119,7 @@ impl BenchmarkKind {
         let names: &[&str] = match self {
             Self::G06 => &["f", "v", "g1", "g2"],
             Self::RosenSuzuki => &["f", "v", "g1", "g2", "g3"],
-            Self::Constr => &["f1", "f2", "v", "g1", "g2"],
+            Self::Constr | Self::Tnk | Self::Srn => &["f1", "f2", "v", "g1", "g2"],
             _ => return (1..=n_obj).map(|i| format!("f{i}")).collect(),
         };
         names.iter().map(|s| s.to_string()).collect()
@@ -112,7 +131,7 @@ impl BenchmarkKind {
     pub fn default_objectives(self, n_obj: usize) -> Vec<String> {
         match self {
             Self::G06 | Self::RosenSuzuki => vec!["f".into(), "v".into()],
-            Self::Constr => vec!["f1".into(), "f2".into()],
+            Self::Constr | Self::Tnk | Self::Srn => vec!["f1".into(), "f2".into()],
             _ => self.raw_names(n_obj),
         }
     }
@@ -122,7 +141,7 @@ impl BenchmarkKind {
     pub fn violation_index(self) -> Option<usize> {
         match self {
             Self::G06 | Self::RosenSuzuki => Some(1),
-            Self::Constr => Some(2),
+            Self::Constr | Self::Tnk | Self::Srn => Some(2),
             _ => None,
         }
     }
@@ -135,7 +154,7 @@ impl BenchmarkKind {
             Self::Zdt4 | Self::Zdt6 => 10,
             Self::Dtlz1 => n_obj + 4,
             Self::Dtlz2 => n_obj + 9,
-            Self::G06 | Self::Constr => 2,
+            Self::G06 | Self::Constr | Self::Tnk | Self::Srn => 2,
             Self::RosenSuzuki => 4,
         }
     }
@@ -180,6 +199,8 @@ impl Benchmark {
                     upper: vec![100.0, 100.0],
                 },
                 BenchmarkKind::RosenSuzuki => Bounds::uniform(4, -10.0, 10.0),
+                BenchmarkKind::Tnk => Bounds::uniform(2, 0.0, std::f64::consts::PI),
+                BenchmarkKind::Srn => Bounds::uniform(2, -20.0, 20.0),
                 _ => Bounds {
                     lower: vec![0.1, 0.0],
                     upper: vec![1.0, 5.0],
@@ -281,6 +302,20 @@ impl Benchmark {
                 let g2 = 1.0 + x2 - 9.0 * x1;
                 constrained(&[x1, (1.0 + x2) / x1], &[g1, g2])
             }
+            BenchmarkKind::Tnk => {
+                let (x1, x2) = (x[0], x[1]);
+                let g1 = 1.0 + 0.1 * (16.0 * x1.atan2(x2)).cos() - x1 * x1 - x2 * x2;
+                let g2 = (x1 - 0.5).powi(2) + (x2 - 0.5).powi(2) - 0.5;
+                constrained(&[x1, x2], &[g1, g2])
+            }
+            BenchmarkKind::Srn => {
+                let (x1, x2) = (x[0], x[1]);
+                let f1 = 2.0 + (x1 - 2.0).powi(2) + (x2 - 1.0).powi(2);
+                let f2 = 9.0 * x1 - (x2 - 1.0).powi(2);
+                let g1 = x1 * x1 + x2 * x2 - 225.0;
+                let g2 = x1 - 3.0 * x2 + 10.0;
+                constrained(&[f1, f2], &[g1, g2])
+            }
             BenchmarkKind::Zdt1 | BenchmarkKind::Zdt2 | BenchmarkKind::Zdt3 => {
                 let f1 = x[0];
                 let g = 1.0 + 9.0 * x[1..].iter().sum::<f64>() / (n - 1.0);
@@ -366,6 +401,34 @@ impl Benchmark {
                         1.0 / f1
                     };
                     vec![f1, f2]
+                })
+                .collect(),
+            // TNK: g1 = 0 is r(phi)^2 = 1 + 0.1 cos(16 phi) with x = r (sin phi, cos phi);
+            // 20 n angles in [0, pi/2], kept where g2 <= 0, then the non-dominated ones.
+            BenchmarkKind::Tnk => {
+                let m = 20 * n;
+                let pts: Vec<Vec<f64>> = (0..=m)
+                    .map(|i| {
+                        let phi = std::f64::consts::FRAC_PI_2 * i as f64 / m as f64;
+                        let r = (1.0 + 0.1 * (16.0 * phi).cos()).sqrt();
+                        vec![r * phi.sin(), r * phi.cos()]
+                    })
+                    .filter(|p| (p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2) <= 0.5)
+                    .collect();
+                pts.iter()
+                    .filter(|p| {
+                        !pts.iter()
+                            .any(|q| q[0] <= p[0] && q[1] <= p[1] && (q[0] < p[0] || q[1] < p[1]))
+                    })
+                    .cloned()
+                    .collect()
+            }
+            // SRN: x1 = -2.5, x2 in [2.5, sqrt(218.75)] evenly.
+            BenchmarkKind::Srn => (0..n)
+                .map(|i| {
+                    let x2 = 2.5 + (218.75f64.sqrt() - 2.5) * i as f64 / (n - 1) as f64;
+                    let t = (x2 - 1.0).powi(2);
+                    vec![22.25 + t, -22.5 - t]
                 })
                 .collect(),
             BenchmarkKind::Zdt1 | BenchmarkKind::Zdt4 => (0..n)
@@ -580,6 +643,26 @@ mod tests {
         let r = p.fitness(&[0.5, 6.0 - 4.5]).unwrap();
         assert!(p.feasible(&r) && (r[1] - 5.0).abs() < 1e-12, "{r:?}");
         assert!(!p.feasible(&p.fitness(&[0.2, 0.0]).unwrap()));
+        // TNK: front points lie on g1 = 0 with g2 <= 0; SRN: front points are feasible and
+        // have x1 = -2.5.
+        let p = Benchmark::new(BenchmarkKind::Tnk);
+        let front = p.pareto_front(100);
+        assert!(front.len() > 500, "{}", front.len());
+        for f in &front {
+            let r = p.fitness(f).unwrap();
+            assert!(r[3].abs() < 1e-12 && r[4] <= 0.0, "{r:?}");
+        }
+        let p = Benchmark::new(BenchmarkKind::Srn);
+        let front = p.pareto_front(50);
+        for (i, f) in front.iter().enumerate() {
+            let x2 = 2.5 + (218.75f64.sqrt() - 2.5) * i as f64 / 49.0;
+            let r = p.fitness(&[-2.5, x2]).unwrap();
+            assert!(
+                (r[0] - f[0]).abs() < 1e-9 && (r[1] - f[1]).abs() < 1e-9,
+                "{r:?} {f:?}"
+            );
+            assert!(r[2] < 1e-9, "{r:?}");
+        }
         assert!(Benchmark::with_dims(BenchmarkKind::G06, 3, 4).is_err());
         assert_eq!(
             BenchmarkKind::Constr.raw_names(0),

@@ -272,6 +272,9 @@ pub fn build(
         )));
     }
     spec.validate_population(n_obj, pop_size)?;
+    if let AlgorithmSpec::Nsga2(p) = spec {
+        nsga2::check_constraint(p.constraint, n_obj)?;
+    }
     Ok(match spec {
         AlgorithmSpec::Nsga2(p) => Box::new(Nsga2::new(
             nsga2::Variant::Plain,

@@ -122,6 +122,20 @@ pub struct Nsga2 {
     evaluations: u64,
 }
 
+/// `constraint` (the index of the constraint objective) must name one of `n_obj` objectives.
+pub(crate) fn check_constraint(constraint: Option<usize>, n_obj: usize) -> Result<(), AlgoError> {
+    match constraint {
+        Some(c) if c >= n_obj => Err(AlgoError::InvalidParameter {
+            field: "constraint".into(),
+            message: format!(
+                "objective index {c} is out of range: there are {n_obj} objectives, indices 0 to {}",
+                n_obj - 1
+            ),
+        }),
+        _ => Ok(()),
+    }
+}
+
 fn x_key(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
@@ -167,6 +181,7 @@ impl Nsga2 {
         if s.n_obj < 2 {
             return Err(AlgoError::State(format!("n_obj is {}", s.n_obj)));
         }
+        check_constraint(s.params.constraint, s.n_obj)?;
         if s.pop.len() != if s.initialised { s.pop_size } else { 0 } {
             return Err(AlgoError::State(format!(
                 "population has {} members, expected {}",
@@ -218,7 +233,7 @@ impl Nsga2 {
         let mut shuffle2: Vec<usize> = (0..n).collect();
         shuffle(&mut shuffle1, &mut self.rng);
         shuffle(&mut shuffle2, &mut self.rng);
-        let (rank, cd) = pareto::rank_and_crowding(&f);
+        let (rank, cd) = pareto::rank_and_crowding_with(&f, self.params.constraint);
         let mut children = Vec::with_capacity(n);
         let p = self.params.clone();
         for i in (0..n).step_by(4) {
@@ -393,7 +408,8 @@ impl Algorithm for Nsga2 {
                     }
                 } else {
                     let f: Vec<Vec<f64>> = pool.iter().map(|i| i.f.clone()).collect();
-                    let best = select_best_n(&f, self.pop_size);
+                    let best =
+                        pareto::select_best_n_with(&f, self.pop_size, self.params.constraint);
                     self.pop = best.into_iter().map(|k| pool[k].clone()).collect();
                 }
             }
@@ -403,6 +419,11 @@ impl Algorithm for Nsga2 {
 
     fn is_pending(&self) -> bool {
         self.pending.is_some()
+    }
+
+    fn best_order(&self) -> Vec<usize> {
+        let f: Vec<Vec<f64>> = self.pop.iter().map(|i| i.f.clone()).collect();
+        pareto::sort_population_with(&f, self.params.constraint)
     }
 
     fn population(&self) -> &[Individual] {
@@ -437,6 +458,7 @@ impl Algorithm for Nsga2 {
             self.tabu.len(),
             self.n_obj,
         )?;
+        check_constraint(self.params.constraint, n_obj)?;
         let mut it = f.into_iter();
         for ind in self.pop.iter_mut() {
             ind.f = it.next().expect("length checked");

@@ -41,6 +41,13 @@ pub struct Nsga2Params {
     pub m: f64,
     /// Polynomial mutation distribution index, in [1, 100].
     pub eta_m: f64,
+    /// Deb's constrained domination (Deb 2000; Deb et al. 2002): the index of the objective
+    /// that is a constraint (met when <= 0, e.g. a total violation), the others staying
+    /// objectives; ranking, tournaments and survival then put feasible before infeasible and
+    /// infeasible by violation. `None` (the default, absent from the spec and the state): plain
+    /// Pareto ranking, bit-identical to before the option existed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub constraint: Option<usize>,
 }
 
 impl Default for Nsga2Params {
@@ -50,6 +57,7 @@ impl Default for Nsga2Params {
             eta_c: 10.0,
             m: 0.01,
             eta_m: 50.0,
+            constraint: None,
         }
     }
 }
@@ -107,6 +115,7 @@ impl TabuParams {
             eta_c: self.eta_c,
             m: self.m,
             eta_m: self.eta_m,
+            constraint: None,
         }
     }
 

@@ -175,6 +175,122 @@ pub fn rank_and_crowding(points: &[Vec<f64>]) -> (Vec<usize>, Vec<f64>) {
     (fr.rank, cd)
 }
 
+/// Point `p` without its component `c` (the objectives of a constrained point).
+fn without(p: &[f64], c: usize) -> Vec<f64> {
+    p.iter()
+        .enumerate()
+        .filter(|(k, _)| *k != c)
+        .map(|(_, v)| *v)
+        .collect()
+}
+
+/// Deb's constrained non-dominated sorting (Deb 2000; Deb, Pratap, Agarwal and Meyarivan
+/// 2002, section VI): component `c` of every point is its constraint value, met when <= 0
+/// (violation `max(p[c], 0)`), the other components its objectives. `a` constrained-dominates
+/// `b` when `a` is feasible and `b` is not, or both are infeasible and `a` violates less, or
+/// both are feasible and `a` Pareto-dominates `b` on the objectives. So the fronts are the
+/// feasible points' non-dominated fronts (on the objectives), then the infeasible points by
+/// increasing violation, equal violations sharing a front. Within a front, ascending index.
+pub fn constrained_sort(points: &[Vec<f64>], c: usize) -> Fronts {
+    let n = points.len();
+    let viol: Vec<f64> = points.iter().map(|p| p[c].max(0.0)).collect();
+    let feasible: Vec<usize> = (0..n).filter(|&i| viol[i] == 0.0).collect();
+    let objectives: Vec<Vec<f64>> = feasible.iter().map(|&i| without(&points[i], c)).collect();
+    let mut fronts: Vec<Vec<usize>> = fast_non_dominated_sort(&objectives)
+        .fronts
+        .into_iter()
+        .filter(|f| !f.is_empty())
+        .map(|f| f.into_iter().map(|k| feasible[k]).collect())
+        .collect();
+    let mut infeasible: Vec<usize> = (0..n).filter(|&i| viol[i] != 0.0).collect();
+    infeasible.sort_by(|&a, &b| viol[a].total_cmp(&viol[b]).then(a.cmp(&b)));
+    for i in infeasible {
+        match fronts.last_mut() {
+            Some(f) if viol[f[0]] != 0.0 && viol[f[0]] == viol[i] => f.push(i),
+            _ => fronts.push(vec![i]),
+        }
+    }
+    let mut rank = vec![0; n];
+    for (r, f) in fronts.iter().enumerate() {
+        for &i in f {
+            rank[i] = r;
+        }
+    }
+    Fronts { fronts, rank }
+}
+
+/// The fronts under `constraint` (`None`: [`fast_non_dominated_sort`]; `Some(c)`:
+/// [`constrained_sort`]) and the points whose crowding distance is measured (`Some(c)`: the
+/// objectives only, component `c` left out).
+fn fronts_with(points: &[Vec<f64>], constraint: usize) -> (Fronts, Vec<Vec<f64>>) {
+    (
+        constrained_sort(points, constraint),
+        points.iter().map(|p| without(p, constraint)).collect(),
+    )
+}
+
+/// [`rank_and_crowding`] under Deb's constrained domination when `constraint` is set (the
+/// index of the constraint component); exactly [`rank_and_crowding`] when it is `None`.
+pub fn rank_and_crowding_with(
+    points: &[Vec<f64>],
+    constraint: Option<usize>,
+) -> (Vec<usize>, Vec<f64>) {
+    let Some(c) = constraint else {
+        return rank_and_crowding(points);
+    };
+    let (fr, obj) = fronts_with(points, c);
+    let mut cd = vec![0.0; points.len()];
+    let mut buf = Vec::new();
+    for front in &fr.fronts {
+        buf.clear();
+        buf.extend(front.iter().map(|&i| obj[i].clone()));
+        for (&i, d) in front.iter().zip(crowding_distance(&buf)) {
+            cd[i] = d;
+        }
+    }
+    (fr.rank, cd)
+}
+
+/// [`sort_population`] under constrained domination when `constraint` is set.
+pub fn sort_population_with(points: &[Vec<f64>], constraint: Option<usize>) -> Vec<usize> {
+    if constraint.is_none() {
+        return sort_population(points);
+    }
+    let (rank, cd) = rank_and_crowding_with(points, constraint);
+    let mut idx: Vec<usize> = (0..points.len()).collect();
+    idx.sort_by(|&a, &b| crowded_cmp(a, b, &rank, &cd));
+    idx
+}
+
+/// [`select_best_n`] under constrained domination when `constraint` is set.
+pub fn select_best_n_with(points: &[Vec<f64>], n: usize, constraint: Option<usize>) -> Vec<usize> {
+    let Some(c) = constraint else {
+        return select_best_n(points, n);
+    };
+    if n >= points.len() {
+        return (0..points.len()).collect();
+    }
+    let (fr, obj) = fronts_with(points, c);
+    let mut out = Vec::with_capacity(n);
+    for front in &fr.fronts {
+        if out.len() + front.len() <= n {
+            out.extend_from_slice(front);
+            if out.len() == n {
+                return out;
+            }
+        } else {
+            let pts: Vec<Vec<f64>> = front.iter().map(|&i| obj[i].clone()).collect();
+            let cd = crowding_distance(&pts);
+            let mut order: Vec<usize> = (0..front.len()).collect();
+            order.sort_by(|&a, &b| cd[b].total_cmp(&cd[a]).then(a.cmp(&b)));
+            let need = n - out.len();
+            out.extend(order[..need].iter().map(|&k| front[k]));
+            return out;
+        }
+    }
+    out
+}
+
 /// Crowded comparison (equation 5.14): lower rank first, then larger crowding distance, then
 /// lower index (deterministic).
 fn crowded_cmp(a: usize, b: usize, rank: &[usize], cd: &[f64]) -> Ordering {
