@@ -1578,13 +1578,22 @@ impl Loop {
             c.role = format!("competitive{}", refined(k));
             chosen.push(c);
         }
-        // The refinement's own best point is verified whatever the order above says.
+        // The refinement's own best point is verified whatever the order above says: with
+        // role "refined", or, when it is the same decision vector as one chosen above (the
+        // search did not move it), that one's role gets ", refined".
         if let Some(rf) = &self.refinement {
             if let Some(&k) = refined_at.get(rf.best as usize) {
-                if Some(k) != best && Some(k) != comp {
-                    let mut c = cands[k].clone();
-                    c.role = "refined".into();
-                    chosen.push(c);
+                match chosen.iter_mut().find(|c| c.ind.x == cands[k].ind.x) {
+                    Some(c) => {
+                        if !c.role.ends_with("refined") {
+                            c.role.push_str(", refined");
+                        }
+                    }
+                    None => {
+                        let mut c = cands[k].clone();
+                        c.role = "refined".into();
+                        chosen.push(c);
+                    }
                 }
             }
         }
