@@ -37,3 +37,31 @@ pub fn run_spec_in_process(spec: &JobSpec) -> Result<InProcessRun, String> {
     };
     run_in_process(valid.plan(), &mut eval)
 }
+
+/// [`run_spec_in_process`], then the spec's `[refine]` refinement (if any) from the run's
+/// result front, evaluated in process ([`ascent_moo::refine::refine_in_process`]): the
+/// reference of the refinement's e2e tests.
+pub fn run_and_refine_in_process(
+    spec: &JobSpec,
+) -> Result<(InProcessRun, Option<ascent_moo::refine::Refinement>), String> {
+    use ascent_moo::refine;
+    let run = run_spec_in_process(spec)?;
+    let valid = spec.validate().map_err(|e| e.to_string())?;
+    let Some(cfg) = valid.refine.clone() else {
+        return Ok((run, None));
+    };
+    let problem = crate::problem::build_problem(&spec.problem).map_err(|e| e.to_string())?;
+    let n_raw = valid.info.raw_names.len();
+    let mut eval = |xs: &[Vec<f64>]| -> Vec<(Vec<f64>, bool)> {
+        xs.iter()
+            .map(|x| match problem.evaluate(x) {
+                Ok(e) => (e.raw, e.feasible),
+                Err(_) => failed_outcome(n_raw),
+            })
+            .collect()
+    };
+    let starts = refine::rank_starts(&cfg, refine::front_candidates(&run.islands));
+    let r = refine::Refinement::new(cfg, valid.info.bounds.clone(), starts)?;
+    let r = refine::refine_in_process(r, &mut eval)?;
+    Ok((run, Some(r)))
+}

@@ -173,6 +173,20 @@ async fn refine_g06_same_result_on_one_and_two_workers() {
         result_hash(&results[1]),
         "whole result"
     );
+    // The same refinement computed in process (no network): the same points, bit for bit.
+    let (_, local) =
+        ascent_coordinator::archipelago::run_and_refine_in_process(&spec).expect("in process");
+    let local = local.expect("a refinement");
+    let rf = results[0].refinement.as_ref().unwrap();
+    assert_eq!(local.searches().len(), rf.points.len());
+    for (s, p) in local.searches().iter().zip(&rf.points) {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&s.start.x), bits(&p.start_x));
+        assert_eq!(bits(&s.centre.x), bits(&p.x));
+        assert_eq!(bits(&s.centre.raw), bits(&p.raw));
+        assert_eq!((s.evaluations, s.iterations), (p.evaluations, p.iterations));
+    }
+    assert_eq!(local.state().evaluations, rf.evaluations);
 }
 
 /// A worker of one thread that takes 5 ms longer per batch (`ASCENT_WORKER_FAULTS=delay-ms=5`),
