@@ -28,7 +28,8 @@ pub struct ProblemSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BenchmarkSpec {
-    /// zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2.
+    /// zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, and the constrained g06, rosen-suzuki,
+    /// constr, tnk, srn (`ascent_shared::benchmarks::BenchmarkKind::KNOWN`).
     pub name: String,
     /// 0 or absent = conventional dimension.
     #[serde(default)]
