@@ -580,3 +580,65 @@ fn async_barrier_uses_the_deposits() {
     // Island 1 again: island 0's new deposit (made just now) is available once.
     assert_eq!(mg.migrate_one(&mut refs, 1, 6).unwrap().len(), 1);
 }
+
+/// A CONSTR job (Deb 2001) through the spec: objectives (f1, f2, v) and NSGA-II islands with
+/// `params = { constraint = 2 }` on two islands of 48 on a ring, 100 generations. Every final
+/// population member is feasible and their (f1, f2) lie within IGD 0.05 of the true front (500
+/// points; measured 0.0313); without the option (same seed) 20 of 96 are feasible.
+/// Reproducible for the seed.
+#[test]
+fn constr_job_with_constrained_domination() {
+    let toml = |params: &str| {
+        format!(
+            r#"
+            name = "constr"
+            seed = 11
+            [problem.benchmark]
+            name = "constr"
+            [[stages]]
+            start_generation = 0
+            objectives = ["f1", "f2", "v"]
+            [[archipelago.islands]]
+            algorithm = "nsga2"
+            population = 48
+            {params}
+            [[archipelago.islands]]
+            algorithm = "nsga2"
+            population = 48
+            {params}
+            [archipelago]
+            topology = "ring"
+            migration = {{ interval = 5, migrants = 2 }}
+            [stop]
+            generations = 100
+            "#
+        )
+    };
+    let feasible = |spec: &JobSpec| {
+        let run = run_spec_in_process(spec).expect("run");
+        let pts: Vec<Vec<f64>> = run
+            .islands
+            .iter()
+            .flat_map(|i| i.algo.population().iter())
+            .filter(|m| m.f[2] == 0.0)
+            .map(|m| m.f[..2].to_vec())
+            .collect();
+        let front = run.front();
+        (pts, front)
+    };
+    let spec = from_toml(&toml("params = { constraint = 2 }")).unwrap();
+    let (with, front_a) = feasible(&spec);
+    let (_, front_b) = feasible(&spec);
+    assert_eq!(front_a, front_b, "reproducible");
+    let truth = Benchmark::new(BenchmarkKind::Constr).pareto_front(500);
+    let igd = ascent_coordinator::algo::indicators::igd(&with, &truth);
+    let (without, _) = feasible(&from_toml(&toml("")).unwrap());
+    println!(
+        "constr job: {} of 96 feasible, IGD {igd:.4}; without the option {} feasible",
+        with.len(),
+        without.len()
+    );
+    assert_eq!(with.len(), 96);
+    assert!(igd < 0.05, "IGD {igd}");
+    assert!(without.len() < with.len());
+}
