@@ -11,6 +11,7 @@ use ascent_moo::archipelago::{
     topology_edges, ArchConfig, Edge, IslandPlan, MigrantHandling, MigrationConfig, MigrationType,
     Stage,
 };
+use ascent_moo::refine::{self as refine, RefineAlgorithm, RefineConfig};
 use ascent_moo::Plan;
 use ascent_problems::spec::narrow;
 use ascent_proto::pb;
@@ -96,6 +97,121 @@ pub struct JobSpec {
         skip_serializing_if = "is_default_on_poison"
     )]
     pub on_poison: String,
+    /// Optional local refinement after the global stages (`[refine]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<RefineSpec>,
+}
+
+/// The `[refine]` section: a local search from the best members of the final front, after the
+/// last generation, its polls evaluated by the workers (docs/jobs.md, "[refine]"). A section
+/// of its own rather than a `[[stages]]` kind: stages are generation ranges of the islands
+/// (objectives, migration, bounds shrinks) and every one of them runs the islands, while the
+/// refinement runs once, after every stage, with no island, on points chosen from the result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineSpec {
+    /// `rotating-search` (default) or `pattern-search`.
+    #[serde(default = "default_refine_algorithm")]
+    pub algorithm: String,
+    /// Evaluation budget of the refinement (> 0).
+    pub evaluations: u64,
+    /// Best front members to refine, each an independent search (>= 1).
+    #[serde(default = "default_starts")]
+    pub starts: u32,
+    /// What is minimised: an index into the final stage's objectives (`objective = 0`, kept
+    /// as its decimal string), or an expression over the raw components (`"f"`, `"c_pl"`).
+    #[serde(deserialize_with = "index_or_expr::deserialize")]
+    pub objective: String,
+    /// What must be <= 0 (met at 0), in the same two forms; empty = unconstrained.
+    #[serde(
+        default,
+        skip_serializing_if = "String::is_empty",
+        deserialize_with = "index_or_expr::deserialize"
+    )]
+    pub constraint: String,
+    /// Relative first step, in (0, 1]; default 0.1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_step: Option<f64>,
+    /// Relative step a search stops below, in (0, initial_step); default 1e-9.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_step: Option<f64>,
+    /// Step factor after a success, >= 1; default 2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expansion: Option<f64>,
+    /// Step factor after a failure, in (0, 1); default 0.95 (`rotating-search`) or 0.5
+    /// (`pattern-search`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contraction: Option<f64>,
+}
+
+/// Serde of `refine.objective` / `refine.constraint`: an unsigned integer (an index into the
+/// final stage's objectives) is kept as its decimal string, a string as written.
+mod index_or_expr {
+    use serde::{de, Deserializer};
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<String, D::Error> {
+        struct V;
+        impl de::Visitor<'_> for V {
+            type Value = String;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "an index into the final stage's objectives (0, 1, ...) or an expression over the raw components",
+                )
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<String, E> {
+                Ok(v.to_string())
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<String, E> {
+                if v < 0 {
+                    Err(E::custom(format!(
+                        "index {v} is negative; the final stage's objectives count from 0"
+                    )))
+                } else {
+                    Ok(v.to_string())
+                }
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<String, E> {
+                Ok(v.to_string())
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `refine.objective` / `refine.constraint` (`field`): an all-digit text is an index into the
+/// final stage's objectives (its expression), anything else an expression over the raw names.
+fn refine_target(
+    field: &str,
+    text: &str,
+    info: &ProblemInfo,
+    last: &ValidStage,
+) -> Result<ascent_moo::objective::ObjectiveExpr, SpecError> {
+    let t = text.trim();
+    if !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) {
+        let n = last.exprs.len();
+        return t
+            .parse::<usize>()
+            .ok()
+            .and_then(|i| last.exprs.get(i).cloned())
+            .ok_or_else(|| {
+                err(
+                    field,
+                    format!(
+                        "index {t} is out of range: the final stage has {n} objectives ({}), indices 0 to {}",
+                        last.names.join(", "),
+                        n - 1
+                    ),
+                )
+            });
+    }
+    crate::objective::parse(text, &info.raw_names).map_err(|m| err(field, m))
+}
+
+fn default_refine_algorithm() -> String {
+    "rotating-search".into()
+}
+fn default_starts() -> u32 {
+    1
 }
 
 fn default_on_poison() -> String {
@@ -258,6 +374,8 @@ pub struct ValidJob {
     pub stages: Vec<ValidStage>,
     pub archipelago: ArchConfig,
     pub on_poison: OnPoison,
+    /// The validated `[refine]` section.
+    pub refine: Option<RefineConfig>,
 }
 
 impl ValidJob {
@@ -770,6 +888,21 @@ impl JobSpec {
                     }
                     e
                 })?;
+                // Deb's constrained domination: the constraint must be an objective of every
+                // stage.
+                if let AlgorithmSpec::Nsga2(p) = &spec {
+                    if let Some(c) = p.constraint.filter(|&c| c >= st.exprs.len()) {
+                        return Err(err(
+                            format!("{field}.params.constraint"),
+                            format!(
+                                "objective index {c} is out of range: stage {si} has {} objectives ({}), indices 0 to {}",
+                                st.exprs.len(),
+                                st.names.join(", "),
+                                st.exprs.len() - 1
+                            ),
+                        ));
+                    }
+                }
             }
             let seed = island_seed(self.seed, i);
             algo::build(&spec, &info.bounds, n_obj0, pop, seed).map_err(|e| algo_err(&field, e))?;
@@ -837,6 +970,23 @@ impl JobSpec {
                 ))
             }
         };
+        let refine = match &self.refine {
+            Some(r) => {
+                if archipelago.asynchronous {
+                    return Err(err(
+                        "refine",
+                        "a refinement needs archipelago.mode = \"sync\" (an async run has no common end to refine from)",
+                    ));
+                }
+                Some(validate_refine(
+                    r,
+                    &info,
+                    &stages[stages.len() - 1],
+                    limits,
+                )?)
+            }
+            None => None,
+        };
         Ok(ValidJob {
             spec: self.clone(),
             problem_pb,
@@ -845,8 +995,132 @@ impl JobSpec {
             stages,
             archipelago,
             on_poison,
+            refine,
         })
     }
+}
+
+/// Validates a `[refine]` section for a problem; errors name the field (`refine.evaluations`,
+/// `refine.objective`, ...).
+pub fn validate_refine(
+    r: &RefineSpec,
+    info: &ProblemInfo,
+    last: &ValidStage,
+    limits: &crate::limits::Limits,
+) -> Result<RefineConfig, SpecError> {
+    let algorithm = RefineAlgorithm::parse(&r.algorithm).ok_or_else(|| {
+        err(
+            "refine.algorithm",
+            format!(
+                "unknown algorithm {:?}; expected one of {}",
+                r.algorithm,
+                RefineAlgorithm::KNOWN
+            ),
+        )
+    })?;
+    if r.evaluations == 0 {
+        return Err(err("refine.evaluations", "must be > 0, got 0"));
+    }
+    if r.evaluations > limits.max_evaluations {
+        return Err(err(
+            "refine.evaluations",
+            format!(
+                "must be <= {} (--max-evaluations), got {}",
+                limits.max_evaluations, r.evaluations
+            ),
+        ));
+    }
+    if r.starts == 0 {
+        return Err(err("refine.starts", "must be >= 1, got 0"));
+    }
+    let dim = info.bounds.dim() as u64;
+    let share = r.evaluations / u64::from(r.starts);
+    if share < 2 * dim {
+        return Err(err(
+            "refine.evaluations",
+            format!(
+                "{} evaluations for {} starts leave {share} per start, fewer than one poll of 2 x {dim} = {} points",
+                r.evaluations,
+                r.starts,
+                2 * dim
+            ),
+        ));
+    }
+    if r.objective.trim().is_empty() {
+        return Err(err(
+            "refine.objective",
+            "is missing: give an index into the final stage's objectives (e.g. 0) or an expression over the raw components",
+        ));
+    }
+    let objective = refine_target("refine.objective", &r.objective, info, last)?;
+    let constraint = if r.constraint.trim().is_empty() {
+        None
+    } else {
+        Some(refine_target(
+            "refine.constraint",
+            &r.constraint,
+            info,
+            last,
+        )?)
+    };
+    let finite = |field: &str, v: f64| {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(err(
+                format!("refine.{field}"),
+                format!("must be finite, got {v}"),
+            ))
+        }
+    };
+    let initial_step = finite(
+        "initial_step",
+        r.initial_step.unwrap_or(refine::DEFAULT_INITIAL_STEP),
+    )?;
+    if !(initial_step > 0.0 && initial_step <= 1.0) {
+        return Err(err(
+            "refine.initial_step",
+            format!("must be in (0, 1] (a fraction of each variable's range), got {initial_step}"),
+        ));
+    }
+    let min_step = finite("min_step", r.min_step.unwrap_or(refine::DEFAULT_MIN_STEP))?;
+    if !(min_step > 0.0 && min_step < initial_step) {
+        return Err(err(
+            "refine.min_step",
+            format!("must be in (0, initial_step = {initial_step}), got {min_step}"),
+        ));
+    }
+    let expansion = finite(
+        "expansion",
+        r.expansion.unwrap_or(refine::DEFAULT_EXPANSION),
+    )?;
+    if expansion < 1.0 {
+        return Err(err(
+            "refine.expansion",
+            format!("must be >= 1, got {expansion}"),
+        ));
+    }
+    let contraction = finite(
+        "contraction",
+        r.contraction.unwrap_or(algorithm.default_contraction()),
+    )?;
+    if !(contraction > 0.0 && contraction < 1.0) {
+        return Err(err(
+            "refine.contraction",
+            format!("must be in (0, 1), got {contraction}"),
+        ));
+    }
+    Ok(RefineConfig {
+        algorithm,
+        objective,
+        constraint,
+        evaluations: r.evaluations,
+        starts: r.starts as usize,
+        initial_step,
+        min_step,
+        expansion,
+        contraction,
+    })
 }
 
 impl JobSpec {
@@ -1105,8 +1379,55 @@ impl From<&JobSpec> for pb::JobSpec {
             } else {
                 s.on_poison.clone()
             },
+            refine: s.refine.as_ref().map(|r| pb::RefineSpec {
+                algorithm: r.algorithm.clone(),
+                evaluations: r.evaluations,
+                starts: u64::from(r.starts),
+                objective: r.objective.clone(),
+                constraint: r.constraint.clone(),
+                initial_step: r.initial_step.unwrap_or(0.0),
+                min_step: r.min_step.unwrap_or(0.0),
+                expansion: r.expansion.unwrap_or(0.0),
+                contraction: r.contraction.unwrap_or(0.0),
+            }),
         }
     }
+}
+
+/// The `[refine]` section of a request: 0 (proto's unset) is the default of `starts` and of
+/// the step parameters, an empty algorithm `rotating-search`.
+fn refine_from_pb(r: pb::RefineSpec) -> Result<RefineSpec, SpecError> {
+    let pb::RefineSpec {
+        algorithm,
+        evaluations,
+        starts,
+        objective,
+        constraint,
+        initial_step,
+        min_step,
+        expansion,
+        contraction,
+    } = r;
+    let opt = |v: f64| (v != 0.0).then_some(v);
+    Ok(RefineSpec {
+        algorithm: if algorithm.is_empty() {
+            default_refine_algorithm()
+        } else {
+            algorithm
+        },
+        evaluations,
+        starts: if starts == 0 {
+            default_starts()
+        } else {
+            narrow(|| "refine.starts".into(), starts, None)?
+        },
+        objective,
+        constraint,
+        initial_step: opt(initial_step),
+        min_step: opt(min_step),
+        expansion: opt(expansion),
+        contraction: opt(contraction),
+    })
 }
 
 impl TryFrom<pb::JobSpec> for JobSpec {
@@ -1135,7 +1456,9 @@ impl JobSpec {
             seed,
             reference_point,
             on_poison,
+            refine,
         } = p;
+        let refine = refine.map(refine_from_pb).transpose()?;
         let problem = ProblemSpec::from_pb(
             problem.ok_or_else(|| err("problem", "is missing"))?,
             limits.map(|l| l.max_dimension),
@@ -1284,6 +1607,7 @@ impl JobSpec {
             } else {
                 on_poison
             },
+            refine,
         })
     }
 }
@@ -1339,6 +1663,213 @@ mod tests {
             let e = from_toml(&t).unwrap_err().to_string();
             assert!(e.contains(want) && e.contains("seed"), "{seed}: {e}");
         }
+    }
+
+    /// A g06 job (objectives f and v) with a `[refine]` section; `refine` is its body.
+    fn g06_refine_spec(refine: &str) -> Result<JobSpec, String> {
+        from_toml(&format!(
+            r#"
+            name = "g06"
+            seed = 3
+            [problem.benchmark]
+            name = "g06"
+            [[archipelago.islands]]
+            algorithm = "nsga2"
+            population = 20
+            [stop]
+            generations = 5
+            [refine]
+            {refine}
+            "#
+        ))
+    }
+
+    /// `[refine]`: objective and constraint by index into the final stage's objectives or as
+    /// expressions, defaults, protobuf and JSON round trips.
+    #[test]
+    fn refine_section_validates_and_round_trips() {
+        let s = g06_refine_spec("evaluations = 400\nobjective = 0\nconstraint = 1\nstarts = 2")
+            .unwrap();
+        let r = s.refine.as_ref().unwrap();
+        assert_eq!((r.objective.as_str(), r.constraint.as_str()), ("0", "1"));
+        let v = s.validate().unwrap();
+        let c = v.refine.as_ref().unwrap();
+        assert_eq!(c.objective.text(), "f");
+        assert_eq!(c.constraint.as_ref().unwrap().text(), "v");
+        assert_eq!((c.evaluations, c.starts), (400, 2));
+        assert_eq!(c.initial_step, ascent_moo::refine::DEFAULT_INITIAL_STEP);
+        assert_eq!(
+            c.algorithm,
+            ascent_moo::refine::RefineAlgorithm::RotatingSearch
+        );
+        assert_eq!(c.contraction, 0.95);
+        assert_eq!(JobSpec::try_from(pb::JobSpec::from(&s)).unwrap(), s);
+        let j = serde_json::to_string(&s).unwrap();
+        assert_eq!(serde_json::from_str::<JobSpec>(&j).unwrap(), s);
+        let t = toml::to_string_pretty(&s).unwrap();
+        assert_eq!(from_toml(&t).unwrap(), s, "{t}");
+        let s = g06_refine_spec(
+            "algorithm = \"pattern-search\"\nevaluations = 400\nobjective = \"f\"\nconstraint = \"g1 + g2\"\ninitial_step = 0.25\nmin_step = 1e-6",
+        )
+        .unwrap();
+        let c = s.validate().unwrap().refine.unwrap();
+        assert_eq!(c.contraction, 0.5, "pattern-search's default");
+        assert_eq!(c.constraint.unwrap().text(), "g1 + g2");
+        assert_eq!((c.initial_step, c.min_step), (0.25, 1e-6));
+        assert_eq!(JobSpec::try_from(pb::JobSpec::from(&s)).unwrap(), s);
+        assert!(zdt1_spec().validate().unwrap().refine.is_none());
+    }
+
+    /// NSGA-II's `params.constraint` (Deb's constrained domination) must index an objective
+    /// of every stage; set, it reaches the algorithm spec; through protobuf it stays an integer.
+    #[test]
+    fn nsga2_constraint_index_is_checked_against_every_stage() {
+        let t = |c: &str, stages: &str| {
+            from_toml(&format!(
+                r#"
+                name = "c"
+                [problem.benchmark]
+                name = "constr"
+                [[archipelago.islands]]
+                algorithm = "nsga2"
+                population = 20
+                params = {{ constraint = {c} }}
+                {stages}
+                [stop]
+                generations = 3
+                "#
+            ))
+            .unwrap()
+        };
+        let three = "[[stages]]\nstart_generation = 0\nobjectives = [\"f1\", \"f2\", \"v\"]";
+        let s = t("2", three);
+        let v = s.validate().unwrap();
+        match &v.islands[0].algorithm {
+            AlgorithmSpec::Nsga2(p) => assert_eq!(p.constraint, Some(2)),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            JobSpec::try_from(pb::JobSpec::from(&s))
+                .unwrap()
+                .validate()
+                .unwrap()
+                .islands[0]
+                .algorithm,
+            v.islands[0].algorithm
+        );
+        // The default objectives of constr are f1, f2: index 2 is out of range.
+        let e = t("2", "").validate().unwrap_err();
+        assert_eq!(e.field, "archipelago.islands[0].params.constraint", "{e}");
+        assert!(
+            e.message.contains("stage 0 has 2 objectives (f1, f2)"),
+            "{e}"
+        );
+        let two_stages =
+            format!("{three}\n[[stages]]\nstart_generation = 2\nobjectives = [\"f1\", \"f2\"]");
+        let e = t("2", &two_stages).validate().unwrap_err();
+        assert!(e.message.contains("stage 1"), "{e}");
+        let e = t("-1", three).validate().unwrap_err();
+        assert_eq!(e.field, "archipelago.islands[0].params", "{e}");
+    }
+
+    /// Bad `[refine]` values are refused with an error naming the field.
+    #[test]
+    fn bad_refine_values_name_the_field() {
+        let cases: &[(&str, &str, &str)] = &[
+            (
+                "evaluations = 400\nobjective = 2",
+                "refine.objective",
+                "out of range",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nconstraint = 7",
+                "refine.constraint",
+                "out of range",
+            ),
+            (
+                "evaluations = 400\nobjective = \"f9\"",
+                "refine.objective",
+                "f9",
+            ),
+            (
+                "evaluations = 400\nobjective = \"\"",
+                "refine.objective",
+                "missing",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nconstraint = \"q\"",
+                "refine.constraint",
+                "q",
+            ),
+            (
+                "evaluations = 0\nobjective = 0",
+                "refine.evaluations",
+                "> 0",
+            ),
+            (
+                "evaluations = 3\nobjective = 0",
+                "refine.evaluations",
+                "fewer than one poll",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nstarts = 0",
+                "refine.starts",
+                ">= 1",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nalgorithm = \"cma-es\"",
+                "refine.algorithm",
+                "pattern-search",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ninitial_step = 1.5",
+                "refine.initial_step",
+                "(0, 1]",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ninitial_step = 0.0",
+                "refine.initial_step",
+                "(0, 1]",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nmin_step = 0.5",
+                "refine.min_step",
+                "initial_step",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\nexpansion = 0.5",
+                "refine.expansion",
+                ">= 1",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ncontraction = 1.0",
+                "refine.contraction",
+                "(0, 1)",
+            ),
+            (
+                "evaluations = 400\nobjective = 0\ncontraction = nan",
+                "refine.contraction",
+                "finite",
+            ),
+        ];
+        for (body, field, needle) in cases {
+            let e = g06_refine_spec(body).unwrap().validate().unwrap_err();
+            assert_eq!(&e.field, field, "{body}: {e}");
+            assert!(e.to_string().contains(needle), "{body}: {e}");
+        }
+        // Parse-time errors: a negative index, an unknown key, a missing budget.
+        for (body, needle) in [
+            ("evaluations = 400\nobjective = -1", "negative"),
+            ("evaluations = 400\nobjective = 0\nstep = 0.1", "step"),
+            ("objective = 0", "evaluations"),
+        ] {
+            let e = g06_refine_spec(body).unwrap_err().to_string();
+            assert!(e.contains(needle), "{body}: {e}");
+        }
+        // Async archipelagos have no common end to refine from.
+        let mut s = g06_refine_spec("evaluations = 400\nobjective = 0").unwrap();
+        s.archipelago.mode = "async".into();
+        assert_eq!(s.validate().unwrap_err().field, "refine");
     }
 
     #[test]
