@@ -1,22 +1,36 @@
 //! The MODEL.md reference flights: each phase flown with its reference guidance
 //! ([`crate::guidance::reference`]) from its reference initial state.
 
+use crate::guidance::reference::{
+    AccelerationReference, MissionReference, PullUpReference, TakeOffReference,
+};
+use crate::guidance::Guidance;
 use crate::phase::Phase;
 use crate::propagation::{Simulator, Trajectory};
+
+/// The reference guidance of `phase` (the mission switches take-off -> acceleration -> pull-up
+/// at 220 m/s and 7,000 m/s).
+pub fn reference_guidance(phase: Phase) -> Box<dyn Guidance + Send> {
+    match phase {
+        Phase::TakeOff => Box::new(TakeOffReference::new()),
+        Phase::Acceleration => Box::new(AccelerationReference::new()),
+        Phase::PullUp => Box::new(PullUpReference::new()),
+        Phase::Mission => Box::new(MissionReference::new()),
+    }
+}
 
 /// Flies the MODEL.md reference case of `phase` with its reference guidance, from
 /// [`Phase::reference_initial_state`] with [`Phase::stop_conditions`]. The mission is flown as
 /// take-off, acceleration and pull-up in sequence, each phase starting from the previous final
 /// state; the samples are concatenated and the summary fields combined.
 pub fn fly_reference(phase: Phase, sim: &Simulator) -> Trajectory {
-    use crate::guidance::reference;
     match phase {
         Phase::Mission => {
             let parts = [Phase::TakeOff, Phase::Acceleration, Phase::PullUp];
             let mut y = Phase::TakeOff.reference_initial_state();
             let mut total: Option<Trajectory> = None;
             for p in parts {
-                let mut g = reference::guidance(p);
+                let mut g = reference_guidance(p);
                 let mut stop = p.stop_conditions();
                 stop.e_final_j_kg = Phase::Mission.e_final_j_kg();
                 let t = sim.propagate(&y, g.as_mut(), &stop);
@@ -31,12 +45,12 @@ pub fn fly_reference(phase: Phase, sim: &Simulator) -> Trajectory {
                 }
             }
             total.unwrap_or_else(|| {
-                let mut g = reference::guidance(Phase::TakeOff);
+                let mut g = reference_guidance(Phase::TakeOff);
                 sim.propagate(&y, g.as_mut(), &Phase::TakeOff.stop_conditions())
             })
         }
         _ => {
-            let mut g = reference::guidance(phase);
+            let mut g = reference_guidance(phase);
             sim.propagate(
                 &phase.reference_initial_state(),
                 g.as_mut(),

@@ -8,12 +8,12 @@
 //! cannot trim alpha 6 deg at Mach ~24, MODEL.md "Pull-up check").
 
 use ascent_shared::ascent::{AscentConfig, AscentProblem, FeasibilitySettings};
-use ascent_shared::guidance::reference;
 use ascent_shared::objectives::{raw_index, TRIM_TOLERANCE_NM};
 use ascent_shared::phase::Phase;
 use ascent_shared::propagation::{
     PropagationConfig, RecordMode, Simulator, StopConditions, StopReason,
 };
+use ascent_shared::reference_flight::reference_guidance;
 
 const BENCH_X_JSON: &str = include_str!("../data/bench_x.json");
 
@@ -125,7 +125,7 @@ fn tie_between_apex_and_target_altitude_resolves_to_the_target() {
         e_final_j_kg: Phase::PullUp.e_final_j_kg(),
         ..StopConditions::default()
     };
-    let mut g = reference::guidance(Phase::PullUp);
+    let mut g = reference_guidance(Phase::PullUp);
     let t = sim.propagate(&y0, g.as_mut(), &apex_stop);
     assert_eq!(t.stop_reason, StopReason::GammaNegative);
     let apex = t.final_sample.alt_m;
@@ -133,7 +133,7 @@ fn tie_between_apex_and_target_altitude_resolves_to_the_target() {
         target_alt_m: Some(apex - 0.0005),
         ..apex_stop
     };
-    let mut g = reference::guidance(Phase::PullUp);
+    let mut g = reference_guidance(Phase::PullUp);
     let t2 = sim.propagate(&y0, g.as_mut(), &target);
     assert_eq!(t2.stop_reason, StopReason::TargetAltitude, "apex {apex} m");
     assert!(t2.final_sample.alt_m >= apex - 0.0005);

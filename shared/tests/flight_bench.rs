@@ -4,9 +4,10 @@
 //! (alpha-phi, 6 nodes), RecordMode::None and Every(1). Run with
 //! `cargo test --release -p ascent-shared --test flight_bench -- --ignored --nocapture`.
 
-use ascent_shared::guidance::{reference, NodeLayout, NodeValues, ParameterSet};
+use ascent_shared::guidance::{NodeLayout, NodeValues, ParameterSet};
 use ascent_shared::phase::Phase;
 use ascent_shared::propagation::{PropagationConfig, RecordMode, Simulator};
+use ascent_shared::reference_flight::reference_guidance;
 use std::time::Instant;
 
 /// On-CPU time of this thread (Linux schedstat), ns: robust to other processes on the machine.
@@ -56,7 +57,7 @@ fn bench_acceleration_trajectory() {
         let (mut ms, mut cpu) = (Vec::new(), Vec::new());
         let mut steps = 0;
         for _ in 0..7 {
-            let mut g = reference::guidance(phase);
+            let mut g = reference_guidance(phase);
             let (t, w, c) = timed(|| {
                 sim.propagate(
                     &phase.reference_initial_state(),

@@ -136,7 +136,7 @@ fn simulator_is_send_sync() {
     fn send<T: Send>(_: &T) {}
     send_sync::<Simulator>();
     send_sync::<ascent_shared::propagation::Trajectory>();
-    send(&ascent_shared::guidance::reference::guidance(
+    send(&ascent_shared::reference_flight::reference_guidance(
         Phase::Mission,
     ));
     let sim = std::sync::Arc::new(Simulator::new(PropagationConfig {
@@ -148,7 +148,7 @@ fn simulator_is_send_sync() {
             let sim = sim.clone();
             std::thread::spawn(move || {
                 let p = Phase::Acceleration;
-                let mut g = ascent_shared::guidance::reference::guidance(p);
+                let mut g = ascent_shared::reference_flight::reference_guidance(p);
                 sim.propagate(&p.initial_state(), g.as_mut(), &p.stop_conditions())
                     .final_sample
             })

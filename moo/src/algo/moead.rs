@@ -30,14 +30,17 @@
 //! Member `i` of the population is always the incumbent of weight `i`: migration replaces
 //! through subproblems and never reorders.
 
+use super::core::{
+    check_fitness, check_migrants, check_replace_fitness, check_state_members, check_state_vectors,
+    queue_refill, restart_plan, Algorithm,
+};
 use super::operators::{polynomial_mutation, random_vector, shuffle};
 use super::params::{MoeadParams, WeightGeneration};
 use super::pareto::{crowding_distance, dominates};
+use super::replacement::{replace_in_population, ReplacementPolicy};
+use super::spec::AlgorithmSpec;
+use super::types::{AlgoError, Individual};
 use super::weights::{self, decompose, grid_divisions};
-use super::{
-    check_fitness, check_migrants, check_state_members, check_state_vectors, AlgoError, Algorithm,
-    AlgorithmSpec, Individual, ReplacementPolicy,
-};
 use ascent_shared::Bounds;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -572,7 +575,7 @@ impl Algorithm for Moead {
     }
 
     fn replace_fitness(&mut self, f: Vec<Vec<f64>>) -> Result<(), AlgoError> {
-        let n_obj = super::check_replace_fitness(
+        let n_obj = check_replace_fitness(
             self.pending.is_some(),
             &f,
             self.pop.len(),
@@ -617,7 +620,7 @@ impl Algorithm for Moead {
     }
 
     fn reinitialise(&mut self, indices: &[usize]) -> Result<(), AlgoError> {
-        super::queue_refill(
+        queue_refill(
             self.pending.is_some(),
             self.pop.len(),
             indices,
@@ -651,7 +654,7 @@ impl Algorithm for Moead {
             for m in migrants {
                 self.update_ideal(&m.f);
             }
-            let count = super::island::replace_in_population(&mut self.pop, migrants, policy, rng);
+            let count = replace_in_population(&mut self.pop, migrants, policy, rng);
             let entered: Vec<Individual> = migrants
                 .iter()
                 .filter(|m| self.pop.contains(m))
@@ -709,7 +712,7 @@ impl Algorithm for Moead {
     /// As the trait says; the ideal point restarts at the centre's fitness, the external
     /// population at the centre, and a sequential generation must be complete (cursor 0).
     fn restart_within(&mut self, bounds: Bounds, centre: Individual) -> Result<(), AlgoError> {
-        let (pop, refill) = super::restart_plan(
+        let (pop, refill) = restart_plan(
             self.pending.is_some() || !self.initialised || self.cursor != 0,
             &self.bounds,
             &bounds,

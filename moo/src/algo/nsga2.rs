@@ -53,14 +53,16 @@
 // `x % n == 0` rather than `is_multiple_of` (stable only since 1.87; rust-version is 1.85).
 #![allow(clippy::manual_is_multiple_of)]
 
-use super::island::replace_in_population;
+use super::core::{
+    check_fitness, check_migrants, check_replace_fitness, check_state_members, check_state_vectors,
+    queue_refill, restart_plan, Algorithm,
+};
 use super::operators::{polynomial_mutation, random_vector, sbx, shuffle, tournament};
 use super::params::{Nsga2Params, TabuParams};
 use super::pareto::{self, crowding_distance, select_best_n};
-use super::{
-    check_fitness, check_migrants, check_state_members, check_state_vectors, AlgoError, Algorithm,
-    AlgorithmSpec, Individual, ReplacementPolicy,
-};
+use super::replacement::{replace_in_population, ReplacementPolicy};
+use super::spec::AlgorithmSpec;
+use super::types::{AlgoError, Individual};
 use ascent_shared::Bounds;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -451,7 +453,7 @@ impl Algorithm for Nsga2 {
     }
 
     fn replace_fitness(&mut self, f: Vec<Vec<f64>>) -> Result<(), AlgoError> {
-        let n_obj = super::check_replace_fitness(
+        let n_obj = check_replace_fitness(
             self.pending.is_some(),
             &f,
             self.pop.len(),
@@ -491,7 +493,7 @@ impl Algorithm for Nsga2 {
     }
 
     fn reinitialise(&mut self, indices: &[usize]) -> Result<(), AlgoError> {
-        super::queue_refill(
+        queue_refill(
             self.pending.is_some(),
             self.pop.len(),
             indices,
@@ -519,7 +521,7 @@ impl Algorithm for Nsga2 {
     }
 
     fn restart_within(&mut self, bounds: Bounds, centre: Individual) -> Result<(), AlgoError> {
-        let (pop, refill) = super::restart_plan(
+        let (pop, refill) = restart_plan(
             self.pending.is_some() || !self.initialised,
             &self.bounds,
             &bounds,

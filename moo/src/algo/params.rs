@@ -1,7 +1,7 @@
 //! Algorithm parameters with PaGMO 2 defaults (the thesis used "default settings"), and their
 //! validation. Pure data: no I/O.
 
-use super::AlgoError;
+use super::types::AlgoError;
 use serde::{Deserialize, Serialize};
 
 fn bad(field: &str, message: String) -> AlgoError {

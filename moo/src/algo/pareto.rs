@@ -6,7 +6,7 @@
 //! the neighbour gap normalised by the objective's range (an objective with zero range adds
 //! nothing); fronts of one or two points are all infinite.
 
-use super::Individual;
+use super::types::Individual;
 use std::cmp::Ordering;
 
 /// `a` Pareto-dominates `b` (minimisation): no objective worse, at least one better. Equal

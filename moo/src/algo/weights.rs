@@ -3,7 +3,7 @@
 //! the Tchebycheff, weighted-sum and PBI scalarisations (PaGMO's `decompose_objectives`). Pure.
 
 use super::params::{Decomposition, WeightGeneration};
-use super::AlgoError;
+use super::types::AlgoError;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 

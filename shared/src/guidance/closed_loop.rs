@@ -23,7 +23,7 @@
 //!   the equator heading east (the motion stays in the equatorial plane), with the point-mass
 //!   g = mu / r^2.
 
-use super::GuidanceInput;
+use super::interface::GuidanceInput;
 use crate::env::constants::{MU_M3_S2, OMEGA_E_RAD_S};
 use crate::guidance::reference::{F_ALPHA_FLOOR, K_GAMMA_I, K_GAMMA_P};
 use crate::vehicle::S_REF_M2;

@@ -4,7 +4,7 @@
 //! Note: the thesis prints H_2(t) = t^3 - 2t^2 + 1; the Hermite basis function is
 //! t^3 - 2t^2 + t (a misprint), which is what is used here.
 
-use super::GuidanceError;
+use super::error::GuidanceError;
 
 /// Monotone cubic Hermite interpolant through strictly increasing `xs`.
 /// Constant extrapolation (clamps) outside `[xs[0], xs[n-1]]`.

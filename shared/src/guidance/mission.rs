@@ -19,7 +19,8 @@
 //!   integration step, located by the adaptive integrator through
 //!   [`Guidance::continuous_latch_event`]).
 
-use super::{Guidance, GuidanceCommand, GuidanceInput, NodeGuidance, ThrottleCommand};
+use super::interface::{Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand};
+use super::node::NodeGuidance;
 use crate::dynamics::specific_energy_j_kg;
 use crate::vehicle::TvcMode;
 

@@ -5,12 +5,10 @@
 //! acceleration phase, the runway roll of the take-off (in the propagator) and the pull-up check
 //! schedule of Table 6.1 row 1.
 
-use super::{
-    Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand, ThrottleLaw, ThrottleLimits,
-};
+use super::interface::{Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand};
+use super::throttle::{ThrottleLaw, ThrottleLimits};
 use crate::env::constants::{G0_M_S2, OMEGA_E_RAD_S};
 use crate::guidance::throttle::INTEGRAL_FLOORS;
-use crate::phase::Phase;
 use crate::vehicle::{TrimInput, TvcMode, S_REF_M2};
 
 /// Proportional and integral gains of Eq 4.33 (Mooij 1998), 1/s and 1/s^2.
@@ -20,17 +18,6 @@ pub const K_GAMMA_I: f64 = 1.8;
 pub const F_ALPHA_STEP_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 /// Floor of F_alpha as a fraction of (q S + T), per rad.
 pub const F_ALPHA_FLOOR: f64 = 0.2;
-
-/// The reference guidance of `phase` (the mission switches take-off -> acceleration -> pull-up
-/// at 220 m/s and 7,000 m/s).
-pub fn guidance(phase: Phase) -> Box<dyn Guidance + Send> {
-    match phase {
-        Phase::TakeOff => Box::new(TakeOffReference::new()),
-        Phase::Acceleration => Box::new(AccelerationReference::new()),
-        Phase::PullUp => Box::new(PullUpReference::new()),
-        Phase::Mission => Box::new(MissionReference::new()),
-    }
-}
 
 /// Gamma-alpha steering: gamma_dot_c = K_p e + K_i int(e dt), e = gamma_c - gamma, integral frozen
 /// while alpha is saturated in the direction of e; then m V gamma_dot_c = F(alpha) + G solved by

@@ -8,7 +8,7 @@
 //! the thesis): conditional integration (anti-windup) - the active error is not integrated while
 //! phi is clamped and integrating would push the command further beyond the clamp.
 
-use super::GuidanceInput;
+use super::interface::GuidanceInput;
 use crate::env::constants::G0_M_S2;
 use serde::{Deserialize, Serialize};
 

@@ -47,7 +47,8 @@
 //!
 //! Pure: no I/O (the JSON is embedded at compile time), no global state.
 
-use super::{VehicleError, ALPHA_MAX_DEG, ELEVON_MAX_DEG, MACH_MAX, MACH_MIN};
+use super::constants::{ALPHA_MAX_DEG, ELEVON_MAX_DEG, MACH_MAX, MACH_MIN};
+use super::error::VehicleError;
 use serde::Deserialize;
 use std::collections::HashMap;
 

@@ -36,7 +36,7 @@
 //!
 //! Pure: no I/O (the table is embedded at compile time), no global state.
 
-use super::VehicleError;
+use super::error::VehicleError;
 use crate::env::constants::G0_M_S2;
 use serde::Deserialize;
 

@@ -11,29 +11,20 @@
 //! documented results in each module).
 
 pub mod aero;
+pub mod constants;
 pub mod engine;
+pub mod error;
 pub mod mass;
 pub mod trim;
 
 pub use aero::{AeroCoeffs, AeroFits, AeroOptions, AeroTables};
+pub use constants::{
+    ALPHA_MAX_DEG, ALPHA_MIN_DEG, C_REF_M, ELEVON_MAX_DEG, MACH_MAX, MACH_MIN, S_REF_M2, X_CT_M,
+};
 pub use engine::{Engine, EngineOutput};
+pub use error::VehicleError;
 pub use mass::x_cg_m;
 pub use trim::{TrimInput, TrimResult, TvcMode, Vehicle};
-
-/// Reference area, m^2.
-pub const S_REF_M2: f64 = 334.73;
-/// Reference chord, m.
-pub const C_REF_M: f64 = 24.38;
-/// Thrust point aft of the moment reference centre, m (MODEL.md).
-pub const X_CT_M: f64 = 19.10;
-/// Angle-of-attack limits (Table 3.1), deg.
-pub const ALPHA_MIN_DEG: f64 = -1.0;
-pub const ALPHA_MAX_DEG: f64 = 12.0;
-/// Mach limits of the aerodynamic data (Table 3.1).
-pub const MACH_MIN: f64 = 0.3;
-pub const MACH_MAX: f64 = 24.0;
-/// Elevon deflection limit (Table 3.1), deg.
-pub const ELEVON_MAX_DEG: f64 = 20.0;
 
 /// Leading-edge nose radius of the heat-rate model, m.
 pub const HEAT_NOSE_RADIUS_M: f64 = 0.1;
@@ -45,20 +36,6 @@ pub fn heat_rate_w_m2(density_kg_m3: f64, vel_rel_m_s: f64) -> f64 {
     let rho = density_kg_m3.max(0.0);
     let v = vel_rel_m_s.abs();
     1.83e-4 * (rho / HEAT_NOSE_RADIUS_M).sqrt() * v * v * v
-}
-
-/// Errors of the vehicle models (loading and validating data files and grids).
-#[derive(Debug, thiserror::Error)]
-pub enum VehicleError {
-    /// The engine table file is malformed (format, shapes, values).
-    #[error("engine data: {0}")]
-    EngineData(String),
-    /// The aerodynamic fit file or the table grid is malformed.
-    #[error("aerodynamic data: {0}")]
-    AeroData(String),
-    /// The file is not valid JSON for its format.
-    #[error("json: {0}")]
-    Json(#[from] serde_json::Error),
 }
 
 #[cfg(test)]

@@ -48,8 +48,11 @@
 //! Pure: no I/O, no global state; [`Vehicle`] is immutable, `Send + Sync` and cheap to share
 //! behind an `Arc`.
 
+use super::aero::{AeroOptions, AeroTables};
 use super::aero::{ElevonPoly, ELEVON_POLY_DEGREE};
-use super::{x_cg_m, AeroOptions, AeroTables, Engine, C_REF_M, ELEVON_MAX_DEG, S_REF_M2, X_CT_M};
+use super::constants::{C_REF_M, ELEVON_MAX_DEG, S_REF_M2, X_CT_M};
+use super::engine::Engine;
+use super::mass::x_cg_m;
 
 /// Thrust-vector-control mode.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
