@@ -183,6 +183,50 @@ def _migration(field: str, t: Any, m: pb.MigrationPolicy) -> None:
     m.handling = _str(f"{field}.handling", t.get("handling", "preserve"))
 
 
+def _index_or_expr(field: str, v: Any) -> str:
+    """``refine.objective`` / ``refine.constraint``: an index into the final stage's objectives
+    (kept as its decimal string, as the coordinator does) or an expression over the raw names."""
+    if isinstance(v, bool):
+        raise JobSpecError(field, "must be an index (0, 1, ...) or an expression, not a boolean")
+    if isinstance(v, int):
+        if v < 0:
+            raise JobSpecError(
+                field, f"index {v} is negative; the final stage's objectives count from 0"
+            )
+        return str(v)
+    return _str(field, v)
+
+
+def _refine(field: str, t: Any, r: pb.RefineSpec) -> None:
+    """The ``[refine]`` section (docs/jobs.md), with the defaults the coordinator fills in
+    (``rotating-search``, 1 start) so that its re-encoding equals what is sent."""
+    t = _check_keys(
+        field,
+        t,
+        {
+            "algorithm",
+            "evaluations",
+            "starts",
+            "objective",
+            "constraint",
+            "initial_step",
+            "min_step",
+            "expansion",
+            "contraction",
+        },
+    )
+    for k in ("evaluations", "objective"):
+        if k not in t:
+            raise JobSpecError(f"{field}.{k}", "is missing")
+    r.algorithm = _str(f"{field}.algorithm", t.get("algorithm", "rotating-search"))
+    r.evaluations = _uint(f"{field}.evaluations", t["evaluations"], 64)
+    r.starts = _uint(f"{field}.starts", t.get("starts", 1), 64)
+    r.objective = _index_or_expr(f"{field}.objective", t["objective"])
+    r.constraint = _index_or_expr(f"{field}.constraint", t.get("constraint", ""))
+    for k in ("initial_step", "min_step", "expansion", "contraction"):
+        setattr(r, k, _float(f"{field}.{k}", t.get(k, 0.0)))
+
+
 def job_from_dict(
     job: Mapping[str, Any],
     *,
@@ -195,7 +239,17 @@ def job_from_dict(
     t = _check_keys(
         "",
         job,
-        {"name", "seed", "reference_point", "problem", "archipelago", "stages", "stop", "on_poison"},
+        {
+            "name",
+            "seed",
+            "reference_point",
+            "problem",
+            "archipelago",
+            "stages",
+            "stop",
+            "on_poison",
+            "refine",
+        },
     )
     spec = pb.JobSpec()
     spec.name = _str("name", t.get("name", ""))
@@ -277,6 +331,8 @@ def job_from_dict(
     spec.stop.generations = _uint("stop.generations", stop["generations"])
     spec.stop.max_evaluations = _uint("stop.max_evaluations", stop.get("max_evaluations", 0), 64)
     spec.stop.max_wall_time_s = _float("stop.max_wall_time_s", stop.get("max_wall_time_s", 0.0))
+    if "refine" in t:
+        _refine("refine", t["refine"], spec.refine)
     if generations is not None:
         spec.stop.generations = _uint("generations", generations)
     if population is not None:

@@ -74,6 +74,7 @@ def test_coordinator_reflection_lists_and_resolves_the_api(cluster):
             "seed",
             "reference_point",
             "on_poison",
+            "refine",
         }
 
         # A call built from reflected descriptors only.

@@ -277,7 +277,7 @@ class StoppingRules(_message.Message):
     def __init__(self, generations: _Optional[int] = ..., max_evaluations: _Optional[int] = ..., max_wall_time_s: _Optional[float] = ...) -> None: ...
 
 class JobSpec(_message.Message):
-    __slots__ = ("name", "problem", "archipelago", "stages", "stop", "seed", "reference_point", "on_poison")
+    __slots__ = ("name", "problem", "archipelago", "stages", "stop", "seed", "reference_point", "on_poison", "refine")
     NAME_FIELD_NUMBER: _ClassVar[int]
     PROBLEM_FIELD_NUMBER: _ClassVar[int]
     ARCHIPELAGO_FIELD_NUMBER: _ClassVar[int]
@@ -286,6 +286,7 @@ class JobSpec(_message.Message):
     SEED_FIELD_NUMBER: _ClassVar[int]
     REFERENCE_POINT_FIELD_NUMBER: _ClassVar[int]
     ON_POISON_FIELD_NUMBER: _ClassVar[int]
+    REFINE_FIELD_NUMBER: _ClassVar[int]
     name: str
     problem: ProblemSpec
     archipelago: Archipelago
@@ -294,7 +295,30 @@ class JobSpec(_message.Message):
     seed: int
     reference_point: _containers.RepeatedScalarFieldContainer[float]
     on_poison: str
-    def __init__(self, name: _Optional[str] = ..., problem: _Optional[_Union[ProblemSpec, _Mapping]] = ..., archipelago: _Optional[_Union[Archipelago, _Mapping]] = ..., stages: _Optional[_Iterable[_Union[Stage, _Mapping]]] = ..., stop: _Optional[_Union[StoppingRules, _Mapping]] = ..., seed: _Optional[int] = ..., reference_point: _Optional[_Iterable[float]] = ..., on_poison: _Optional[str] = ...) -> None: ...
+    refine: RefineSpec
+    def __init__(self, name: _Optional[str] = ..., problem: _Optional[_Union[ProblemSpec, _Mapping]] = ..., archipelago: _Optional[_Union[Archipelago, _Mapping]] = ..., stages: _Optional[_Iterable[_Union[Stage, _Mapping]]] = ..., stop: _Optional[_Union[StoppingRules, _Mapping]] = ..., seed: _Optional[int] = ..., reference_point: _Optional[_Iterable[float]] = ..., on_poison: _Optional[str] = ..., refine: _Optional[_Union[RefineSpec, _Mapping]] = ...) -> None: ...
+
+class RefineSpec(_message.Message):
+    __slots__ = ("algorithm", "evaluations", "starts", "objective", "constraint", "initial_step", "min_step", "expansion", "contraction")
+    ALGORITHM_FIELD_NUMBER: _ClassVar[int]
+    EVALUATIONS_FIELD_NUMBER: _ClassVar[int]
+    STARTS_FIELD_NUMBER: _ClassVar[int]
+    OBJECTIVE_FIELD_NUMBER: _ClassVar[int]
+    CONSTRAINT_FIELD_NUMBER: _ClassVar[int]
+    INITIAL_STEP_FIELD_NUMBER: _ClassVar[int]
+    MIN_STEP_FIELD_NUMBER: _ClassVar[int]
+    EXPANSION_FIELD_NUMBER: _ClassVar[int]
+    CONTRACTION_FIELD_NUMBER: _ClassVar[int]
+    algorithm: str
+    evaluations: int
+    starts: int
+    objective: str
+    constraint: str
+    initial_step: float
+    min_step: float
+    expansion: float
+    contraction: float
+    def __init__(self, algorithm: _Optional[str] = ..., evaluations: _Optional[int] = ..., starts: _Optional[int] = ..., objective: _Optional[str] = ..., constraint: _Optional[str] = ..., initial_step: _Optional[float] = ..., min_step: _Optional[float] = ..., expansion: _Optional[float] = ..., contraction: _Optional[float] = ...) -> None: ...
 
 class IslandProgress(_message.Message):
     __slots__ = ("island", "generation", "hypervolume", "best", "feasible", "population", "diversity")
@@ -315,7 +339,7 @@ class IslandProgress(_message.Message):
     def __init__(self, island: _Optional[int] = ..., generation: _Optional[int] = ..., hypervolume: _Optional[float] = ..., best: _Optional[_Iterable[float]] = ..., feasible: _Optional[int] = ..., population: _Optional[int] = ..., diversity: _Optional[float] = ...) -> None: ...
 
 class ProgressEvent(_message.Message):
-    __slots__ = ("job_id", "state", "generation", "evaluations", "evaluations_per_second", "hypervolume", "reference_point", "best", "objectives", "feasible", "islands", "wall_time_s", "message", "stage", "migrations")
+    __slots__ = ("job_id", "state", "generation", "evaluations", "evaluations_per_second", "hypervolume", "reference_point", "best", "objectives", "feasible", "islands", "wall_time_s", "message", "stage", "migrations", "refinement")
     JOB_ID_FIELD_NUMBER: _ClassVar[int]
     STATE_FIELD_NUMBER: _ClassVar[int]
     GENERATION_FIELD_NUMBER: _ClassVar[int]
@@ -331,6 +355,7 @@ class ProgressEvent(_message.Message):
     MESSAGE_FIELD_NUMBER: _ClassVar[int]
     STAGE_FIELD_NUMBER: _ClassVar[int]
     MIGRATIONS_FIELD_NUMBER: _ClassVar[int]
+    REFINEMENT_FIELD_NUMBER: _ClassVar[int]
     job_id: str
     state: JobState
     generation: int
@@ -346,7 +371,28 @@ class ProgressEvent(_message.Message):
     message: str
     stage: int
     migrations: _containers.RepeatedCompositeFieldContainer[MigrationRecord]
-    def __init__(self, job_id: _Optional[str] = ..., state: _Optional[_Union[JobState, str]] = ..., generation: _Optional[int] = ..., evaluations: _Optional[int] = ..., evaluations_per_second: _Optional[float] = ..., hypervolume: _Optional[float] = ..., reference_point: _Optional[_Iterable[float]] = ..., best: _Optional[_Iterable[float]] = ..., objectives: _Optional[_Iterable[str]] = ..., feasible: _Optional[int] = ..., islands: _Optional[_Iterable[_Union[IslandProgress, _Mapping]]] = ..., wall_time_s: _Optional[float] = ..., message: _Optional[str] = ..., stage: _Optional[int] = ..., migrations: _Optional[_Iterable[_Union[MigrationRecord, _Mapping]]] = ...) -> None: ...
+    refinement: RefinementProgress
+    def __init__(self, job_id: _Optional[str] = ..., state: _Optional[_Union[JobState, str]] = ..., generation: _Optional[int] = ..., evaluations: _Optional[int] = ..., evaluations_per_second: _Optional[float] = ..., hypervolume: _Optional[float] = ..., reference_point: _Optional[_Iterable[float]] = ..., best: _Optional[_Iterable[float]] = ..., objectives: _Optional[_Iterable[str]] = ..., feasible: _Optional[int] = ..., islands: _Optional[_Iterable[_Union[IslandProgress, _Mapping]]] = ..., wall_time_s: _Optional[float] = ..., message: _Optional[str] = ..., stage: _Optional[int] = ..., migrations: _Optional[_Iterable[_Union[MigrationRecord, _Mapping]]] = ..., refinement: _Optional[_Union[RefinementProgress, _Mapping]] = ...) -> None: ...
+
+class RefinementProgress(_message.Message):
+    __slots__ = ("iteration", "evaluations", "budget", "best_objective", "best_constraint", "best_feasible", "active", "starts")
+    ITERATION_FIELD_NUMBER: _ClassVar[int]
+    EVALUATIONS_FIELD_NUMBER: _ClassVar[int]
+    BUDGET_FIELD_NUMBER: _ClassVar[int]
+    BEST_OBJECTIVE_FIELD_NUMBER: _ClassVar[int]
+    BEST_CONSTRAINT_FIELD_NUMBER: _ClassVar[int]
+    BEST_FEASIBLE_FIELD_NUMBER: _ClassVar[int]
+    ACTIVE_FIELD_NUMBER: _ClassVar[int]
+    STARTS_FIELD_NUMBER: _ClassVar[int]
+    iteration: int
+    evaluations: int
+    budget: int
+    best_objective: float
+    best_constraint: float
+    best_feasible: bool
+    active: int
+    starts: int
+    def __init__(self, iteration: _Optional[int] = ..., evaluations: _Optional[int] = ..., budget: _Optional[int] = ..., best_objective: _Optional[float] = ..., best_constraint: _Optional[float] = ..., best_feasible: _Optional[bool] = ..., active: _Optional[int] = ..., starts: _Optional[int] = ...) -> None: ...
 
 class JobSummary(_message.Message):
     __slots__ = ("job_id", "name", "state", "generation", "evaluations", "hypervolume", "wall_time_s", "message")
@@ -445,7 +491,7 @@ class IslandPopulation(_message.Message):
     def __init__(self, island: _Optional[int] = ..., individuals: _Optional[_Iterable[_Union[Individual, _Mapping]]] = ..., hypervolume: _Optional[float] = ..., diversity: _Optional[float] = ...) -> None: ...
 
 class JobResult(_message.Message):
-    __slots__ = ("job_id", "state", "wall_time_s", "evaluations", "generations", "hypervolume", "reference_point", "objectives", "raw_names", "front", "populations", "spec", "run_dir", "message", "coordinator_time_s", "migrations", "hypervolume_history", "reproducible", "quarantined", "dispatch", "restarts", "resumed_from_generation", "shrinks", "verification", "verification_quantities", "fitness_version")
+    __slots__ = ("job_id", "state", "wall_time_s", "evaluations", "generations", "hypervolume", "reference_point", "objectives", "raw_names", "front", "populations", "spec", "run_dir", "message", "coordinator_time_s", "migrations", "hypervolume_history", "reproducible", "quarantined", "dispatch", "restarts", "resumed_from_generation", "shrinks", "verification", "verification_quantities", "fitness_version", "refinement")
     JOB_ID_FIELD_NUMBER: _ClassVar[int]
     STATE_FIELD_NUMBER: _ClassVar[int]
     WALL_TIME_S_FIELD_NUMBER: _ClassVar[int]
@@ -472,6 +518,7 @@ class JobResult(_message.Message):
     VERIFICATION_FIELD_NUMBER: _ClassVar[int]
     VERIFICATION_QUANTITIES_FIELD_NUMBER: _ClassVar[int]
     FITNESS_VERSION_FIELD_NUMBER: _ClassVar[int]
+    REFINEMENT_FIELD_NUMBER: _ClassVar[int]
     job_id: str
     state: JobState
     wall_time_s: float
@@ -498,7 +545,8 @@ class JobResult(_message.Message):
     verification: _containers.RepeatedCompositeFieldContainer[Verification]
     verification_quantities: _containers.RepeatedScalarFieldContainer[str]
     fitness_version: int
-    def __init__(self, job_id: _Optional[str] = ..., state: _Optional[_Union[JobState, str]] = ..., wall_time_s: _Optional[float] = ..., evaluations: _Optional[int] = ..., generations: _Optional[int] = ..., hypervolume: _Optional[float] = ..., reference_point: _Optional[_Iterable[float]] = ..., objectives: _Optional[_Iterable[str]] = ..., raw_names: _Optional[_Iterable[str]] = ..., front: _Optional[_Iterable[_Union[Individual, _Mapping]]] = ..., populations: _Optional[_Iterable[_Union[IslandPopulation, _Mapping]]] = ..., spec: _Optional[_Union[JobSpec, _Mapping]] = ..., run_dir: _Optional[str] = ..., message: _Optional[str] = ..., coordinator_time_s: _Optional[float] = ..., migrations: _Optional[_Iterable[_Union[MigrationRecord, _Mapping]]] = ..., hypervolume_history: _Optional[_Iterable[_Union[HypervolumeSample, _Mapping]]] = ..., reproducible: _Optional[bool] = ..., quarantined: _Optional[_Iterable[_Union[QuarantinedVector, _Mapping]]] = ..., dispatch: _Optional[_Union[DispatchStats, _Mapping]] = ..., restarts: _Optional[int] = ..., resumed_from_generation: _Optional[int] = ..., shrinks: _Optional[_Iterable[_Union[ShrinkRecord, _Mapping]]] = ..., verification: _Optional[_Iterable[_Union[Verification, _Mapping]]] = ..., verification_quantities: _Optional[_Iterable[str]] = ..., fitness_version: _Optional[int] = ...) -> None: ...
+    refinement: Refinement
+    def __init__(self, job_id: _Optional[str] = ..., state: _Optional[_Union[JobState, str]] = ..., wall_time_s: _Optional[float] = ..., evaluations: _Optional[int] = ..., generations: _Optional[int] = ..., hypervolume: _Optional[float] = ..., reference_point: _Optional[_Iterable[float]] = ..., objectives: _Optional[_Iterable[str]] = ..., raw_names: _Optional[_Iterable[str]] = ..., front: _Optional[_Iterable[_Union[Individual, _Mapping]]] = ..., populations: _Optional[_Iterable[_Union[IslandPopulation, _Mapping]]] = ..., spec: _Optional[_Union[JobSpec, _Mapping]] = ..., run_dir: _Optional[str] = ..., message: _Optional[str] = ..., coordinator_time_s: _Optional[float] = ..., migrations: _Optional[_Iterable[_Union[MigrationRecord, _Mapping]]] = ..., hypervolume_history: _Optional[_Iterable[_Union[HypervolumeSample, _Mapping]]] = ..., reproducible: _Optional[bool] = ..., quarantined: _Optional[_Iterable[_Union[QuarantinedVector, _Mapping]]] = ..., dispatch: _Optional[_Union[DispatchStats, _Mapping]] = ..., restarts: _Optional[int] = ..., resumed_from_generation: _Optional[int] = ..., shrinks: _Optional[_Iterable[_Union[ShrinkRecord, _Mapping]]] = ..., verification: _Optional[_Iterable[_Union[Verification, _Mapping]]] = ..., verification_quantities: _Optional[_Iterable[str]] = ..., fitness_version: _Optional[int] = ..., refinement: _Optional[_Union[Refinement, _Mapping]] = ...) -> None: ...
 
 class Reflight(_message.Message):
     __slots__ = ("name", "values", "feasible", "changes", "max_change")
@@ -513,6 +561,64 @@ class Reflight(_message.Message):
     changes: _containers.RepeatedScalarFieldContainer[float]
     max_change: float
     def __init__(self, name: _Optional[str] = ..., values: _Optional[_Iterable[float]] = ..., feasible: _Optional[bool] = ..., changes: _Optional[_Iterable[float]] = ..., max_change: _Optional[float] = ...) -> None: ...
+
+class Refinement(_message.Message):
+    __slots__ = ("algorithm", "objective", "constraint", "evaluations", "budget", "iterations", "points", "best")
+    ALGORITHM_FIELD_NUMBER: _ClassVar[int]
+    OBJECTIVE_FIELD_NUMBER: _ClassVar[int]
+    CONSTRAINT_FIELD_NUMBER: _ClassVar[int]
+    EVALUATIONS_FIELD_NUMBER: _ClassVar[int]
+    BUDGET_FIELD_NUMBER: _ClassVar[int]
+    ITERATIONS_FIELD_NUMBER: _ClassVar[int]
+    POINTS_FIELD_NUMBER: _ClassVar[int]
+    BEST_FIELD_NUMBER: _ClassVar[int]
+    algorithm: str
+    objective: str
+    constraint: str
+    evaluations: int
+    budget: int
+    iterations: int
+    points: _containers.RepeatedCompositeFieldContainer[RefinedPoint]
+    best: int
+    def __init__(self, algorithm: _Optional[str] = ..., objective: _Optional[str] = ..., constraint: _Optional[str] = ..., evaluations: _Optional[int] = ..., budget: _Optional[int] = ..., iterations: _Optional[int] = ..., points: _Optional[_Iterable[_Union[RefinedPoint, _Mapping]]] = ..., best: _Optional[int] = ...) -> None: ...
+
+class RefinedPoint(_message.Message):
+    __slots__ = ("island", "start_x", "start_raw", "start_objective", "start_constraint", "x", "raw", "objective", "constraint", "feasible", "problem_feasible", "f", "evaluations", "iterations", "improvements", "step", "stopped")
+    ISLAND_FIELD_NUMBER: _ClassVar[int]
+    START_X_FIELD_NUMBER: _ClassVar[int]
+    START_RAW_FIELD_NUMBER: _ClassVar[int]
+    START_OBJECTIVE_FIELD_NUMBER: _ClassVar[int]
+    START_CONSTRAINT_FIELD_NUMBER: _ClassVar[int]
+    X_FIELD_NUMBER: _ClassVar[int]
+    RAW_FIELD_NUMBER: _ClassVar[int]
+    OBJECTIVE_FIELD_NUMBER: _ClassVar[int]
+    CONSTRAINT_FIELD_NUMBER: _ClassVar[int]
+    FEASIBLE_FIELD_NUMBER: _ClassVar[int]
+    PROBLEM_FEASIBLE_FIELD_NUMBER: _ClassVar[int]
+    F_FIELD_NUMBER: _ClassVar[int]
+    EVALUATIONS_FIELD_NUMBER: _ClassVar[int]
+    ITERATIONS_FIELD_NUMBER: _ClassVar[int]
+    IMPROVEMENTS_FIELD_NUMBER: _ClassVar[int]
+    STEP_FIELD_NUMBER: _ClassVar[int]
+    STOPPED_FIELD_NUMBER: _ClassVar[int]
+    island: int
+    start_x: _containers.RepeatedScalarFieldContainer[float]
+    start_raw: _containers.RepeatedScalarFieldContainer[float]
+    start_objective: float
+    start_constraint: float
+    x: _containers.RepeatedScalarFieldContainer[float]
+    raw: _containers.RepeatedScalarFieldContainer[float]
+    objective: float
+    constraint: float
+    feasible: bool
+    problem_feasible: bool
+    f: _containers.RepeatedScalarFieldContainer[float]
+    evaluations: int
+    iterations: int
+    improvements: int
+    step: float
+    stopped: str
+    def __init__(self, island: _Optional[int] = ..., start_x: _Optional[_Iterable[float]] = ..., start_raw: _Optional[_Iterable[float]] = ..., start_objective: _Optional[float] = ..., start_constraint: _Optional[float] = ..., x: _Optional[_Iterable[float]] = ..., raw: _Optional[_Iterable[float]] = ..., objective: _Optional[float] = ..., constraint: _Optional[float] = ..., feasible: _Optional[bool] = ..., problem_feasible: _Optional[bool] = ..., f: _Optional[_Iterable[float]] = ..., evaluations: _Optional[int] = ..., iterations: _Optional[int] = ..., improvements: _Optional[int] = ..., step: _Optional[float] = ..., stopped: _Optional[str] = ...) -> None: ...
 
 class Verification(_message.Message):
     __slots__ = ("role", "individual", "nominal", "nominal_feasible", "reflights", "max_change", "robust", "verdict")
