@@ -1113,27 +1113,27 @@ impl EndToEnd {
                 }
             }
         }
-        let check = |name: &str, r: [f64; 2], ok: bool| -> Result<(), AscentError> {
+        let check = |name: &str, r: [f64; 2], ok: bool, also: &str| -> Result<(), AscentError> {
             if r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] && ok {
                 Ok(())
             } else {
                 Err(AscentError::Invalid(format!(
-                    "mission.{name} = [{}, {}] must be finite with lower <= upper{}",
-                    r[0],
-                    r[1],
-                    if name == "cutoff_q_pa" {
-                        " and lower > 0"
-                    } else {
-                        ", above the take-off's end energy and below the orbit's"
-                    }
+                    "mission.{name} = [{}, {}] must be finite with lower <= upper{also}",
+                    r[0], r[1]
                 )))
             }
         };
         let e_to = legs[0].e_final() / 1e6;
         let e_orb = legs[last].e_final() / 1e6;
         let pe = m.pull_up_energy_mj_kg;
-        check("pull_up_energy_mj_kg", pe, pe[0] > e_to && pe[1] < e_orb)?;
-        check("cutoff_q_pa", m.cutoff_q_pa, m.cutoff_q_pa[0] > 0.0)?;
+        check(
+            "pull_up_energy_mj_kg",
+            pe,
+            pe[0] > e_to && pe[1] < e_orb,
+            ", above the take-off's end energy and below the orbit's",
+        )?;
+        let q = m.cutoff_q_pa;
+        check("cutoff_q_pa", q, q[0] > 0.0, " and lower > 0")?;
         let e_index = lower.len();
         lower.push(pe[0]);
         upper.push(pe[1]);

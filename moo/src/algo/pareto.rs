@@ -271,24 +271,7 @@ pub fn select_best_n_with(points: &[Vec<f64>], n: usize, constraint: Option<usiz
         return (0..points.len()).collect();
     }
     let (fr, obj) = fronts_with(points, c);
-    let mut out = Vec::with_capacity(n);
-    for front in &fr.fronts {
-        if out.len() + front.len() <= n {
-            out.extend_from_slice(front);
-            if out.len() == n {
-                return out;
-            }
-        } else {
-            let pts: Vec<Vec<f64>> = front.iter().map(|&i| obj[i].clone()).collect();
-            let cd = crowding_distance(&pts);
-            let mut order: Vec<usize> = (0..front.len()).collect();
-            order.sort_by(|&a, &b| cd[b].total_cmp(&cd[a]).then(a.cmp(&b)));
-            let need = n - out.len();
-            out.extend(order[..need].iter().map(|&k| front[k]));
-            return out;
-        }
-    }
-    out
+    fill_best_n(&fr.fronts, &obj, n)
 }
 
 /// Crowded comparison (equation 5.14): lower rank first, then larger crowding distance, then
@@ -314,9 +297,14 @@ pub fn select_best_n(points: &[Vec<f64>], n: usize) -> Vec<usize> {
     if n >= points.len() {
         return (0..points.len()).collect();
     }
-    let fr = fast_non_dominated_sort(points);
+    fill_best_n(&fast_non_dominated_sort(points).fronts, points, n)
+}
+
+/// Whole `fronts` (indices into `points`) while they fit in `n`, then the last front's members
+/// by descending crowding distance over `points` (ties by position in the front).
+fn fill_best_n(fronts: &[Vec<usize>], points: &[Vec<f64>], n: usize) -> Vec<usize> {
     let mut out = Vec::with_capacity(n);
-    for front in &fr.fronts {
+    for front in fronts {
         if out.len() + front.len() <= n {
             out.extend_from_slice(front);
             if out.len() == n {

@@ -87,11 +87,10 @@ impl MissionGuidance {
 
     /// The latches at `u`: leg switches by energy, then the cut-off in the last leg. Hold mode
     /// also carries the integrators over to the next leg.
-    fn update_latches(&mut self, u: &GuidanceInput<'_>) {
+    fn update_latches(&mut self, u: &GuidanceInput<'_>, e: f64) {
         if self.coast.is_some() {
             return;
         }
-        let e = specific_energy_j_kg(u.sph.alt_m, u.sph.vel_m_s);
         while self.stage < self.last() && e >= self.legs[self.stage].e_end_j_kg {
             let (done, next) = self.legs.split_at_mut(self.stage + 1);
             let prev = &done[self.stage].guidance;
@@ -114,11 +113,10 @@ impl MissionGuidance {
         }
     }
 
-    /// The active leg's input: E_hat over the leg's end energy.
-    fn leg_input<'a>(&self, u: &GuidanceInput<'a>) -> GuidanceInput<'a> {
+    /// The active leg's input at specific energy `e`: E_hat over the leg's end energy.
+    fn leg_input<'a>(&self, u: &GuidanceInput<'a>, e: f64) -> GuidanceInput<'a> {
         let mut v = *u;
-        v.e_hat =
-            specific_energy_j_kg(u.sph.alt_m, u.sph.vel_m_s) / self.legs[self.stage].e_end_j_kg;
+        v.e_hat = e / self.legs[self.stage].e_end_j_kg;
         v
     }
 
@@ -140,11 +138,12 @@ impl MissionGuidance {
 
 impl Guidance for MissionGuidance {
     fn command(&mut self, u: &GuidanceInput<'_>) -> GuidanceCommand {
-        self.update_latches(u);
+        let e = specific_energy_j_kg(u.sph.alt_m, u.sph.vel_m_s);
+        self.update_latches(u, e);
         if let Some(c) = self.coast_command(u.t_s) {
             return c;
         }
-        let v = self.leg_input(u);
+        let v = self.leg_input(u, e);
         let c = self.legs[self.stage].guidance.command(&v);
         self.with_ftvc(c)
     }
@@ -182,12 +181,16 @@ impl Guidance for MissionGuidance {
     }
 
     fn continuous_init(&mut self, input: &GuidanceInput<'_>, z: &mut [f64]) {
-        let v = self.leg_input(input);
+        let e = specific_energy_j_kg(input.sph.alt_m, input.sph.vel_m_s);
+        let v = self.leg_input(input, e);
         self.legs[self.stage].guidance.continuous_init(&v, z)
     }
 
     fn continuous_step_start(&mut self, input: &GuidanceInput<'_>, _z: &[f64]) {
-        self.update_latches(input);
+        self.update_latches(
+            input,
+            specific_energy_j_kg(input.sph.alt_m, input.sph.vel_m_s),
+        );
     }
 
     /// The next switch: the active leg's end energy (E_hat - 1 of the leg), or in the last leg
@@ -216,7 +219,10 @@ impl Guidance for MissionGuidance {
             // The controller states stop (dz stays 0).
             return c;
         }
-        let v = self.leg_input(input);
+        let v = self.leg_input(
+            input,
+            specific_energy_j_kg(input.sph.alt_m, input.sph.vel_m_s),
+        );
         let c = self.legs[self.stage].guidance.command_continuous(&v, z, dz);
         self.with_ftvc(c)
     }
