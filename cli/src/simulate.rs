@@ -59,6 +59,11 @@ pub struct SimulateArgs {
     /// method) or `continuous` (at every integrator stage; the guidance step is not used).
     #[arg(long = "guidance-mode", value_name = "hold|continuous")]
     pub guidance_mode: Option<String>,
+    /// Fly with the trim-aware alpha limiter, holding back DEG of elevon authority (the job
+    /// key `trim_limiter = { reserve_deg = DEG }`): every commanded alpha is cut back to where
+    /// the elevons trim it. E.g. re-fly a stored result that flew untrimmed.
+    #[arg(long = "trim-limiter", value_name = "DEG")]
+    pub trim_limiter: Option<f64>,
     /// How a continuous-mode flight is integrated: `rk4` (fixed steps of --dt) or `adaptive`
     /// (Dormand-Prince 5(4) with error control and dense output; needs --guidance-mode
     /// continuous).
@@ -217,6 +222,14 @@ fn apply_steps(cfg: &mut AscentConfig, a: &SimulateArgs) -> Result<()> {
     if let Some(m) = &a.guidance_mode {
         cfg.propagation.guidance_mode = ascent_shared::guidance::GuidanceMode::parse(m)
             .map_err(|e| anyhow!("--guidance-mode: {e}"))?;
+    }
+    if let Some(r) = a.trim_limiter {
+        // Range checked with the problem ("trim_limiter.reserve_deg"); named here for the CLI.
+        if !(r.is_finite() && (0.0..20.0).contains(&r)) {
+            bail!("--trim-limiter must be an elevon reserve in [0, 20) deg, got {r}");
+        }
+        cfg.trim_limiter =
+            Some(ascent_shared::guidance::closed_loop::TrimLimiter { reserve_deg: r });
     }
     if let Some(i) = &a.integrator {
         cfg.propagation.integrator = ascent_shared::propagation::Integrator::parse(i)
@@ -439,6 +452,7 @@ pub(crate) fn summary_json(
         "aero_rudder_increments": problem.config().aero.include_rudder_increments,
         "guidance_dt_s": problem.config().propagation.guidance_dt_s,
         "guidance_mode": problem.config().propagation.guidance_mode.name(),
+        "trim_limiter_reserve_deg": problem.config().trim_limiter.map(|l| l.reserve_deg),
         "integration_dt_s": problem.config().propagation.integration_dt_s,
         "objectives": objectives,
         "composed_objectives": composed,

@@ -260,3 +260,67 @@ fn simulate_end_to_end_mission_from_best_json() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no `x`"), "{err}");
 }
+
+/// `--trim-limiter DEG` re-flies a stored result with the trim-aware alpha limiter: the best
+/// mission individual of docs/results/mission/3176319168 (made before the limiter, re-flown with
+/// its own job, studies/mission-no-limiter.toml) flies 415.8 s untrimmed (its README); with a
+/// 1 deg reserve the steering never asks the elevons for more than they trim in the hypersonic
+/// climb, leaving under 1 % of that (a fold of the trim near Mach 3, where the elevon slews
+/// between branches). The summary records the reserve; a reserve outside [0, 20) deg is a
+/// clear CLI error.
+#[test]
+fn simulate_trim_limiter_refly_of_a_stored_mission() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let job = format!("{root}/examples/jobs/studies/mission-no-limiter.toml");
+    let best = format!("{root}/docs/results/mission/3176319168/best.json");
+    let fly = |extra: &[&str], name: &str| {
+        let summary = tmp(name);
+        let out = ascent()
+            .args([
+                "simulate", "--phase", "mission", "--config", &job, "--x", &best,
+            ])
+            .args(extra)
+            .arg("--summary-json")
+            .arg(&summary)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+        v
+    };
+    let off = fly(&[], "lim_off.json");
+    let t_off = off["untrimmed_time_s"].as_f64().unwrap();
+    assert!((t_off - 415.8).abs() < 0.5, "untrimmed {t_off} s");
+    assert!(off["trim_limiter_reserve_deg"].is_null());
+    let on = fly(&["--trim-limiter", "1"], "lim_on.json");
+    let t_on = on["untrimmed_time_s"].as_f64().unwrap();
+    assert!(t_on < 0.01 * t_off, "untrimmed {t_on} s with the limiter");
+    assert_eq!(on["trim_limiter_reserve_deg"], 1.0);
+    assert!(
+        on["max_residual_moment_nm"].as_f64().unwrap()
+            < off["max_residual_moment_nm"].as_f64().unwrap()
+    );
+
+    let out = ascent()
+        .args([
+            "simulate",
+            "--phase",
+            "mission",
+            "--config",
+            &job,
+            "--x",
+            &best,
+            "--trim-limiter",
+            "25",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--trim-limiter"), "{err}");
+}

@@ -14,6 +14,7 @@
 use crate::dynamics::{self, SphericalState, State};
 use crate::env::constants::{G0_M_S2, M0_TAKEOFF_KG, M_DRY_KG, ROCKET_ISP_S};
 use crate::env::relative_circular_speed_m_s;
+use crate::guidance::closed_loop::TrimLimiter;
 use crate::guidance::{
     self, ControlParam, Guidance, GuidanceCommand, GuidanceInput, GuidanceMode, MissionEvent,
     MissionGuidance, MissionLeg, NodeGuidance, NodeLayout, NodeValues, ParameterSet, Steering,
@@ -29,8 +30,8 @@ use crate::propagation::{
     specific_energy_j_kg, AdaptiveConfig, Integrator, PropagationConfig, RecordMode, Sample,
     Simulator, StopConditions, StopReason, Trajectory,
 };
-use crate::vehicle::ALPHA_MAX_DEG;
 use crate::vehicle::{AeroOptions, TvcMode};
+use crate::vehicle::{ALPHA_MAX_DEG, ELEVON_MAX_DEG};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -373,6 +374,13 @@ pub struct AscentConfig {
     /// `constraints`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub law_limits: Option<ConstraintLimits>,
+    /// The trim-aware alpha limiter ([`crate::guidance::closed_loop::TrimLimiter`],
+    /// `trim_limiter = { reserve_deg = 1.0 }`): every commanded alpha (closed-loop inversion
+    /// or alpha node) is cut back to where the elevons trim it with `reserve_deg` of their
+    /// authority to spare. Absent: off (the commands as before; untrimmed flight is then only
+    /// measured, by p_trim and `feasible`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trim_limiter: Option<TrimLimiter>,
     /// Objective expressions (see [`crate::objectives::RAW_NAMES`]). Absent = phase default
     /// (Tables 7.12, 7.14, 7.16).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -422,6 +430,7 @@ impl Default for AscentConfig {
             perturbation: Perturbation::default(),
             mission: None,
             law_limits: None,
+            trim_limiter: None,
             take_off: None,
             acceleration: None,
             pull_up: None,
@@ -1322,6 +1331,14 @@ impl AscentProblem {
                 return Err(AscentError::Invalid(format!("{k} = {v} must be positive")));
             }
         }
+        if let Some(l) = c.trim_limiter {
+            if !(l.reserve_deg.is_finite() && (0.0..ELEVON_MAX_DEG).contains(&l.reserve_deg)) {
+                return Err(AscentError::Invalid(format!(
+                    "trim_limiter.reserve_deg = {} must be in [0, {ELEVON_MAX_DEG}) deg",
+                    l.reserve_deg
+                )));
+            }
+        }
         let pert = c.perturbation;
         for (k, v, ok) in [
             (
@@ -1484,7 +1501,8 @@ impl AscentProblem {
                         .clamp(leg.steer_alpha_rad[0], leg.steer_alpha_rad[1]),
                     leg.steer_alpha_rad[0],
                     leg.steer_alpha_rad[1],
-                );
+                )
+                .with_trim_limiter(self.config.trim_limiter);
             let stop = leg.stop();
             // The observers here read only `track_point` fields (or nothing).
             let traj = match leg.fixed_ftvc {
@@ -1603,7 +1621,8 @@ impl AscentProblem {
                         .clamp(leg.steer_alpha_rad[0], leg.steer_alpha_rad[1]),
                     leg.steer_alpha_rad[0],
                     leg.steer_alpha_rad[1],
-                );
+                )
+                .with_trim_limiter(self.config.trim_limiter);
             let first = k > 0;
             g.alpha = g.alpha.with_flat_ends(first, shared_end);
             g.magnitude = g.magnitude.with_flat_ends(first, shared_end);

@@ -26,7 +26,7 @@
 use super::interface::GuidanceInput;
 use crate::env::constants::{MU_M3_S2, OMEGA_E_RAD_S};
 use crate::guidance::reference::{F_ALPHA_FLOOR, K_GAMMA_I, K_GAMMA_P};
-use crate::vehicle::S_REF_M2;
+use crate::vehicle::{TrimInput, TvcMode, ELEVON_MAX_DEG, S_REF_M2};
 use serde::{Deserialize, Serialize};
 
 /// What the second parameter of a node sets (the steering of the parameter set).
@@ -86,7 +86,46 @@ pub struct NodeSteering {
     pub alpha0_rad: f64,
     pub alpha_min_rad: f64,
     pub alpha_max_rad: f64,
+    /// The trim limiter ([`TrimLimiter`]; None: off, the commands as before).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trim_limiter: Option<TrimLimiter>,
+    /// Hold mode: the sign of the trim limiter's last cut of the command (+1: alpha held down
+    /// at the trim boundary, -1: held up, 0: not cut), for the integral's anti-windup.
+    #[serde(default)]
+    pub trim_cut: i8,
 }
+
+/// The trim-aware alpha limiter (issue #23 A, #24): the commanded angle of attack is cut back
+/// to the trim boundary wherever the elevons could not trim it with `reserve_deg` of their
+/// authority held back, so that the steering never commands an alpha that cannot be flown
+/// trimmed.
+///
+/// Why: at Mach 20-25 the elevons trim only alpha below 1.1-2.8 deg (full nose-down elevon,
+/// -20 deg, at the boundary; below 4.6 deg at Mach 15), while the gamma-alpha steering asks up
+/// to the steering range's 12 deg in air too thin to turn the flight path (the first mission
+/// runs flew 416-2,665 s untrimmed). The boundary depends on Mach, the c.g. (mass) and the
+/// TVC moment; it is found at the command's own state (q, thrust, mass, TVC mode) from
+/// [`crate::vehicle::Vehicle::trim_margin`], by bracketing between the held alpha (or the
+/// steering range's nearest trimmable end) and the command.
+///
+/// The reserve keeps the trim off the elevon stops when alpha lags the command (continuous
+/// mode, [`ALPHA_LAG_S`]) or the boundary moves within a guidance step (hold mode), and is
+/// what a flight-control design keeps for manoeuvre and disturbances.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrimLimiter {
+    /// Elevon authority held back, deg: the command is trimmable with at most 20 deg minus
+    /// this of elevon.
+    pub reserve_deg: f64,
+}
+
+/// Continuous mode: the trim root the limiter accepts lies within this of the held elevon,
+/// deg (the rate-limited elevon, [`crate::propagation::ELEVON_RATE_DEG_S`] = 20 deg/s, covers
+/// it in 0.25 s, half the alpha lag [`ALPHA_LAG_S`]).
+pub const TRIM_BRANCH_WINDOW_DEG: f64 = 2.0;
+
+/// Bracketing tolerance of the trim boundary in alpha, rad (1.1e-4 deg; the command stays on
+/// the trimmable side of it).
+const TRIM_BOUNDARY_TOL_RAD: f64 = 2e-6;
 
 impl NodeSteering {
     /// Steering from `alpha0_rad` within `[alpha_min_rad, alpha_max_rad]`.
@@ -96,13 +135,159 @@ impl NodeSteering {
             alpha0_rad,
             alpha_min_rad,
             alpha_max_rad,
+            trim_limiter: None,
+            trim_cut: 0,
         }
     }
 
-    /// Whether alpha is saturated in the direction that `e` asks for.
+    /// Whether alpha is saturated in the direction that `e` asks for (the steering range, and
+    /// in hold mode the trim limiter's last cut).
     fn saturated(&self, alpha_rad: f64, e: f64) -> bool {
         (alpha_rad >= self.alpha_max_rad - 1e-12 && e > 0.0)
             || (alpha_rad <= self.alpha_min_rad + 1e-12 && e < 0.0)
+            || (self.trim_cut > 0 && e > 0.0)
+            || (self.trim_cut < 0 && e < 0.0)
+    }
+
+    /// `alpha_c_rad` cut back to the trim boundary when the limiter is on and the elevons
+    /// could not trim it within the reserve ([`TrimLimiter`]) at the input's state and the
+    /// command's TVC mode. The boundary is bracketed between the command and a trimmable
+    /// reference: the input's (held) alpha, else 0 and the steering range's ends clamped. With
+    /// no trimmable reference (or no dynamic pressure), the command is returned unchanged and
+    /// the trim constraint (p_trim) measures what follows.
+    ///
+    /// `continuous`: the trim follows its branch from the held elevon at a limited rate
+    /// (continuous mode), so the root must lie within [`TRIM_BRANCH_WINDOW_DEG`] of the held
+    /// elevon (and within the reserve limits): the command stops at a fold of the trim, where
+    /// its branch ends and the elevon would have to jump to another root, untrimmed while it
+    /// slews (near Mach 3 the WCC's moment has such folds at 1.5-2.5 deg). Hold mode trims
+    /// from scratch every step: any root within the reserve limits.
+    pub fn trim_limited(
+        &self,
+        u: &GuidanceInput<'_>,
+        tvc: TvcMode,
+        alpha_c_rad: f64,
+        continuous: bool,
+    ) -> f64 {
+        let Some(lim) = self.trim_limiter else {
+            return alpha_c_rad;
+        };
+        if u.on_ground || u.q_pa.is_nan() || u.q_pa <= 0.0 {
+            return alpha_c_rad;
+        }
+        let l = (ELEVON_MAX_DEG - lim.reserve_deg).clamp(0.0, ELEVON_MAX_DEG);
+        let margin = |a: f64, (lo, hi): (f64, f64)| {
+            u.vehicle.trim_margin_within(
+                &TrimInput {
+                    mach: u.mach,
+                    alpha_rad: a,
+                    q_pa: u.q_pa,
+                    thrust_n: u.thrust_n,
+                    mass_kg: u.mass_kg,
+                    tvc,
+                },
+                lo,
+                hi,
+            )
+        };
+        let state = u.alpha_rad.clamp(self.alpha_min_rad, self.alpha_max_rad);
+        let full = (-l, l);
+        // Continuous mode, first along the held elevon's branch (reference: the state's alpha,
+        // which that elevon trims); when the state is off its branch (the elevon slewing or
+        // saturated), as in hold mode: any root within the limits, from the first trimmable of
+        // the state's alpha, 0 and the steering range's ends.
+        let branch = if continuous && u.elevon_deg.is_finite() {
+            let w = (
+                (u.elevon_deg - TRIM_BRANCH_WINDOW_DEG).max(-l),
+                (u.elevon_deg + TRIM_BRANCH_WINDOW_DEG).min(l),
+            );
+            let f_s = margin(state, w);
+            (f_s >= 0.0).then_some((w, state, f_s))
+        } else {
+            None
+        };
+        let (window, a_ok, f_ok, f_c) = match branch {
+            Some((w, a_s, f_s)) => {
+                let f_c = margin(alpha_c_rad, w);
+                if f_c >= 0.0 || !f_c.is_finite() || a_s == alpha_c_rad {
+                    return alpha_c_rad;
+                }
+                (w, a_s, f_s, f_c)
+            }
+            None => {
+                let f_c = margin(alpha_c_rad, full);
+                if f_c >= 0.0 || !f_c.is_finite() {
+                    return alpha_c_rad;
+                }
+                let candidates = [
+                    state,
+                    0f64.clamp(self.alpha_min_rad, self.alpha_max_rad),
+                    self.alpha_min_rad,
+                    self.alpha_max_rad,
+                ];
+                let Some((a_ok, f_ok)) = candidates
+                    .iter()
+                    .map(|&a| (a, margin(a, full)))
+                    .find(|&(a, f)| f >= 0.0 && a != alpha_c_rad)
+                else {
+                    return alpha_c_rad;
+                };
+                (full, a_ok, f_ok, f_c)
+            }
+        };
+        let margin = |a: f64| margin(a, window);
+        // Illinois regula falsi on [a_ok (f >= 0), alpha_c (f < 0)]: the trimmable end is kept.
+        let (mut a_g, mut f_g) = (a_ok, f_ok);
+        let (mut a_b, mut f_b) = (alpha_c_rad, f_c);
+        let mut side = 0i8;
+        for _ in 0..16 {
+            if (a_b - a_g).abs() <= TRIM_BOUNDARY_TOL_RAD {
+                break;
+            }
+            let denom = f_g - f_b;
+            let mut a = if denom > 0.0 {
+                a_g - f_g * (a_b - a_g) / (f_b - f_g)
+            } else {
+                0.5 * (a_g + a_b)
+            };
+            // Keep strictly inside the bracket (falls back to bisection at its ends).
+            let (lo, hi) = if a_g < a_b { (a_g, a_b) } else { (a_b, a_g) };
+            if !(a > lo && a < hi) {
+                a = 0.5 * (a_g + a_b);
+            }
+            let f = margin(a);
+            if f >= 0.0 {
+                a_g = a;
+                f_g = f;
+                if side == 1 {
+                    f_b *= 0.5;
+                }
+                side = 1;
+            } else {
+                a_b = a;
+                f_b = f;
+                if side == -1 {
+                    f_g *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        a_g
+    }
+
+    /// The hold-mode command of a closed-loop set: the range clamp, then the trim limiter,
+    /// recording the limiter's cut for the integral's anti-windup.
+    fn limit_hold(&mut self, u: &GuidanceInput<'_>, tvc: TvcMode, alpha_rad: f64) -> f64 {
+        let clamped = alpha_rad.clamp(self.alpha_min_rad, self.alpha_max_rad);
+        let limited = self.trim_limited(u, tvc, clamped, false);
+        self.trim_cut = if limited < clamped {
+            1
+        } else if limited > clamped {
+            -1
+        } else {
+            0
+        };
+        limited
     }
 
     /// Commanded rate of a `gamma` node value with integral state `integral` (continuous mode;
@@ -112,18 +297,26 @@ impl NodeSteering {
     /// input's alpha, the lagged state, within 1e-12 rad of the limit: a state that approaches
     /// the limit exponentially crosses such a band at a time that a perturbation of 1e-12 rad
     /// moves by seconds, so the flight depended on the integrator's rounding.)
+    ///
+    /// Also returns the alpha of that rate (the inversion clamped to the steering range and
+    /// cut by the trim limiter); a trim cut in the direction of e also holds the integral.
     pub fn gamma_rate_command(
         &self,
         u: &GuidanceInput<'_>,
         gamma_c: f64,
         integral: f64,
-    ) -> (f64, f64) {
+        tvc: TvcMode,
+    ) -> (f64, f64, f64) {
         let e = gamma_c - u.sph.gamma_rad;
         let rate = K_GAMMA_P * e + K_GAMMA_I * integral;
         let asked = self.alpha_for_rate_unclamped(u, rate);
-        let held_back =
-            (asked >= self.alpha_max_rad && e > 0.0) || (asked <= self.alpha_min_rad && e < 0.0);
-        (rate, if held_back { 0.0 } else { e })
+        let clamped = asked.clamp(self.alpha_min_rad, self.alpha_max_rad);
+        let alpha = self.trim_limited(u, tvc, clamped, true);
+        let held_back = (asked >= self.alpha_max_rad && e > 0.0)
+            || (asked <= self.alpha_min_rad && e < 0.0)
+            || (alpha < clamped && e > 0.0)
+            || (alpha > clamped && e < 0.0);
+        (rate, if held_back { 0.0 } else { e }, alpha)
     }
 
     /// Hold mode: gamma_dot_c of a gamma node value, updating the integral over the guidance
@@ -143,11 +336,38 @@ impl NodeSteering {
         (alpha, (alpha_c_rad - alpha) / ALPHA_LAG_S)
     }
 
-    /// Angle of attack for the commanded flight-path angle rate (one Newton step from the
-    /// held alpha, see the module docs), clamped to the steering range.
-    pub fn alpha_for_rate(&self, u: &GuidanceInput<'_>, gamma_dot_c: f64) -> f64 {
-        self.alpha_for_rate_unclamped(u, gamma_dot_c)
-            .clamp(self.alpha_min_rad, self.alpha_max_rad)
+    /// Continuous mode: the angle of attack for the commanded flight-path angle rate (one
+    /// Newton step from the held alpha, see the module docs), clamped to the steering range and
+    /// cut by the trim limiter.
+    pub fn alpha_for_rate(&self, u: &GuidanceInput<'_>, gamma_dot_c: f64, tvc: TvcMode) -> f64 {
+        let clamped = self
+            .alpha_for_rate_unclamped(u, gamma_dot_c)
+            .clamp(self.alpha_min_rad, self.alpha_max_rad);
+        self.trim_limited(u, tvc, clamped, true)
+    }
+
+    /// Hold mode: [`Self::alpha_for_rate`], recording the trim limiter's cut for the next
+    /// step's anti-windup.
+    pub fn alpha_for_rate_hold(
+        &mut self,
+        u: &GuidanceInput<'_>,
+        gamma_dot_c: f64,
+        tvc: TvcMode,
+    ) -> f64 {
+        let a = self.alpha_for_rate_unclamped(u, gamma_dot_c);
+        self.limit_hold(u, tvc, a)
+    }
+
+    /// An alpha set's command cut by the trim limiter (the node value itself is not clamped
+    /// to the steering range, as before).
+    pub fn alpha_node_limited(
+        &self,
+        u: &GuidanceInput<'_>,
+        tvc: TvcMode,
+        alpha_rad: f64,
+        continuous: bool,
+    ) -> f64 {
+        self.trim_limited(u, tvc, alpha_rad, continuous)
     }
 
     /// [`Self::alpha_for_rate`] before the clamp to the steering range.

@@ -97,6 +97,7 @@ impl MissionGuidance {
             let g = &mut next[0].guidance;
             g.law.carry_state_from(&prev.law);
             g.steer.integral_rad_s = prev.steer.integral_rad_s;
+            g.steer.trim_cut = prev.steer.trim_cut;
             g.steer.alpha0_rad = u.alpha_rad;
             self.stage += 1;
             self.events.push(MissionEvent {

@@ -2,7 +2,7 @@
 //! node layout of a decision vector (Eq 4.42) and the guidance that interpolates the decoded
 //! nodes over E_hat.
 
-use super::closed_loop::{NodeSteering, Steering};
+use super::closed_loop::{self, NodeSteering, Steering};
 use super::error::GuidanceError;
 use super::hermite::MonotoneHermite;
 use super::interface::{Guidance, GuidanceCommand, GuidanceInput, ThrottleCommand};
@@ -400,7 +400,16 @@ impl NodeGuidance {
         alpha_min_rad: f64,
         alpha_max_rad: f64,
     ) -> Self {
+        let limiter = self.steer.trim_limiter;
         self.steer = NodeSteering::new(alpha0_rad, alpha_min_rad, alpha_max_rad);
+        self.steer.trim_limiter = limiter;
+        self
+    }
+
+    /// Turns the trim-aware alpha limiter on (`Some`) or off
+    /// ([`closed_loop::TrimLimiter`]; every steering kind, alpha sets included).
+    pub fn with_trim_limiter(mut self, limiter: Option<closed_loop::TrimLimiter>) -> Self {
+        self.steer.trim_limiter = limiter;
         self
     }
 
@@ -412,7 +421,8 @@ impl NodeGuidance {
         &mut self,
         input: &GuidanceInput<'_>,
         law: impl FnOnce(&mut ThrottleLaw, &GuidanceInput<'_>) -> f64,
-        gamma_rate: impl FnOnce(&mut NodeSteering, &GuidanceInput<'_>, f64) -> f64,
+        gamma_alpha: impl FnOnce(&mut NodeSteering, &GuidanceInput<'_>, f64, TvcMode) -> f64,
+        hold: bool,
     ) -> GuidanceCommand {
         // Only the interpolants the parameter set uses are evaluated.
         let x = input.e_hat;
@@ -432,12 +442,10 @@ impl NodeGuidance {
         let steer = self.alpha.eval_from(x, ha);
         self.hints = hints;
         let alpha_rad = match self.set.steering {
-            Steering::Alpha => steer,
-            Steering::Gamma => {
-                let rate = gamma_rate(&mut self.steer, input, steer);
-                self.steer.alpha_for_rate(input, rate)
-            }
-            Steering::GammaDot => self.steer.alpha_for_rate(input, steer),
+            Steering::Alpha => self.steer.alpha_node_limited(input, tvc, steer, !hold),
+            Steering::Gamma => gamma_alpha(&mut self.steer, input, steer, tvc),
+            Steering::GammaDot if hold => self.steer.alpha_for_rate_hold(input, steer, tvc),
+            Steering::GammaDot => self.steer.alpha_for_rate(input, steer, tvc),
         };
         GuidanceCommand {
             alpha_rad,
@@ -468,7 +476,11 @@ impl Guidance for NodeGuidance {
         self.command_with(
             input,
             |law, u| law.command(u),
-            |steer, u, gamma_c| steer.gamma_rate_step(u, gamma_c),
+            |steer, u, gamma_c, tvc| {
+                let rate = steer.gamma_rate_step(u, gamma_c);
+                steer.alpha_for_rate_hold(u, rate, tvc)
+            },
+            true,
         )
     }
 
@@ -508,11 +520,12 @@ impl Guidance for NodeGuidance {
         let mut cmd = self.command_with(
             input,
             |law, u| law.command_continuous(u, &z[..3], dz_law),
-            |steer, u, gamma_c| {
-                let (rate, de) = steer.gamma_rate_command(u, gamma_c, z[3]);
+            |steer, u, gamma_c, tvc| {
+                let (_, de, alpha) = steer.gamma_rate_command(u, gamma_c, z[3], tvc);
                 dz_steer[0] = de;
-                rate
+                alpha
             },
+            false,
         );
         if self.set.steering != Steering::Alpha {
             // cmd.alpha_rad is the inversion's alpha from the input's controls; the command is

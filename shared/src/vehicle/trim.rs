@@ -150,6 +150,26 @@ impl MomentPoly {
         self.is_monotone_on(ELEVON_MAX_DEG)
     }
 
+    /// The same sufficient test on [lo, hi] deg, about the interval's centre (the Taylor
+    /// coefficients there, as in `solve_local`).
+    fn is_monotone_between(&self, lo: f64, hi: f64) -> bool {
+        let (c, r) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let mut t = self.c;
+        let n = t.len();
+        for i in 0..n - 1 {
+            for k in (i..n - 1).rev() {
+                t[k] += c * t[k + 1];
+            }
+        }
+        let mut bound = 0.0;
+        let mut rk = 1.0;
+        for (k, tk) in t.iter().enumerate().skip(2) {
+            rk *= r;
+            bound += k as f64 * tk.abs() * rk;
+        }
+        t[1].abs() > bound
+    }
+
     /// The same sufficient test on [-r, r] deg.
     fn is_monotone_on(&self, r: f64) -> bool {
         let d0 = self.c[1].abs();
@@ -536,6 +556,124 @@ impl Vehicle {
         self.trim_branch(input, elevon_prev_deg, sc, continued, limit)
     }
 
+    /// The TVC share of the trim (module docs, "TVC share"): eps_T, whether TVC could not
+    /// deliver it, and its moment about the c.g., N m.
+    #[inline]
+    fn tvc_share(
+        &self,
+        tvc: TvcMode,
+        moment: &MomentPoly,
+        qsc: f64,
+        thrust: f64,
+        arm: f64,
+    ) -> (f64, bool, f64) {
+        let max_eps = if self.max_eps_t_rad.is_finite() {
+            self.max_eps_t_rad.abs()
+        } else {
+            0.0
+        };
+
+        // TVC share.
+        let (eps_t, saturated_tvc) = match tvc {
+            TvcMode::Off => (0.0, false),
+            TvcMode::EpsT { eps_t_rad } => {
+                let e = if eps_t_rad.is_nan() { 0.0 } else { eps_t_rad };
+                let c = e.clamp(-max_eps, max_eps);
+                (c, c != e)
+            }
+            TvcMode::Ftvc { fraction } => {
+                let fr = if fraction.is_finite() { fraction } else { 0.0 };
+                let wanted_nm = -fr * qsc * moment.eval(0.0);
+                if wanted_nm == 0.0 {
+                    (0.0, false)
+                } else if thrust <= 0.0 || arm <= 0.0 {
+                    (0.0, true)
+                } else {
+                    let s = wanted_nm / (arm * thrust);
+                    let s_max = max_eps.sin();
+                    if s.abs() <= s_max {
+                        (s.asin(), false)
+                    } else {
+                        (max_eps.copysign(s), true)
+                    }
+                }
+            }
+        };
+        // sin(+-0) = +-0 exactly: skip the call without TVC (same bits).
+        let sin_eps = if eps_t == 0.0 { eps_t } else { eps_t.sin() };
+        let m_tvc = arm * thrust * sin_eps;
+        (eps_t, saturated_tvc, m_tvc)
+    }
+
+    /// Trim margin of the elevon with `reserve_deg` of authority held back (the alpha limiter
+    /// of the closed-loop steering, [`crate::guidance::closed_loop`]): with
+    /// `f(d) = M_cg(d) / (q S c)` and `l = 20 deg - reserve_deg`, `min(-min f, max f)` over
+    /// `[-l, l]` (the ends and, where the moment may not be monotone, the critical points).
+    /// Non-negative exactly when f has a root in `[-l, l]`: the elevons trim within the
+    /// reserve limits; negative: they cannot. Continuous in the inputs (piecewise smooth in
+    /// alpha), so its zero, the trim boundary in alpha, can be found by bracketing. (Where the
+    /// moment has several roots, the trim solver may pick one outside `[-l, l]`
+    /// ([`Vehicle::trim`]: the root nearest 0 deg, or in continuous mode the one nearest the
+    /// previous deflection); the margin only says one exists within.) The same input sanitising and TVC share as
+    /// [`Vehicle::trim`]; q <= 0: 0 (no authority needed or available).
+    pub fn trim_margin(&self, input: &TrimInput, reserve_deg: f64) -> f64 {
+        let l = (ELEVON_MAX_DEG - reserve_deg).clamp(0.0, ELEVON_MAX_DEG);
+        self.trim_margin_within(input, -l, l)
+    }
+
+    /// [`Vehicle::trim_margin`] over the elevon interval `[lo_deg, hi_deg]` (clamped to the
+    /// limits): non-negative exactly when the moment has a root there. The continuous mode's
+    /// limiter asks within a window around the held elevon, where the trim follows its branch
+    /// (an empty interval: -1).
+    pub fn trim_margin_within(&self, input: &TrimInput, lo_deg: f64, hi_deg: f64) -> f64 {
+        let (lo_e, hi_e) = (lo_deg.max(-ELEVON_MAX_DEG), hi_deg.min(ELEVON_MAX_DEG));
+        if lo_e.is_nan() || hi_e.is_nan() || lo_e > hi_e {
+            return -1.0;
+        }
+        let alpha = if input.alpha_rad.is_finite() {
+            input.alpha_rad
+        } else {
+            0.0
+        };
+        let q = if input.q_pa > 0.0 && input.q_pa < f64::INFINITY {
+            input.q_pa
+        } else {
+            return 0.0;
+        };
+        let thrust = if input.thrust_n > 0.0 && input.thrust_n < f64::INFINITY {
+            input.thrust_n
+        } else {
+            0.0
+        };
+        let (sin_a, cos_a) = alpha.sin_cos();
+        let x_cg = x_cg_m(input.mass_kg);
+        let arm = self.x_ct_m - x_cg;
+        let poly = self.aero.elevon_poly(input.mach, alpha.to_degrees());
+        let moment = MomentPoly::new(&poly, x_cg / C_REF_M, cos_a, sin_a);
+        let qsc = q * S_REF_M2 * C_REF_M;
+        let (_, _, m_tvc) = self.tvc_share(input.tvc, &moment, qsc, thrust, arm);
+        let offset = m_tvc / qsc;
+        let (mut f_min, mut f_max) = {
+            let (a, b) = (moment.eval(lo_e) + offset, moment.eval(hi_e) + offset);
+            (a.min(b), a.max(b))
+        };
+        // Ends of opposite signs: a root, whatever lies between (the interior extremes could
+        // only raise the margin, not change its sign; the root bracketing needs only the sign).
+        let straddles = f_min <= 0.0 && f_max >= 0.0;
+        if !straddles && !moment.is_monotone_between(lo_e, hi_e) {
+            let mut dc = [0.0; ELEVON_POLY_DEGREE];
+            for (k, d) in dc.iter_mut().enumerate() {
+                *d = (k + 1) as f64 * moment.c[k + 1];
+            }
+            for &x in poly_roots_in(&dc, lo_e, hi_e).as_slice() {
+                let f = moment.eval(x) + offset;
+                f_min = f_min.min(f);
+                f_max = f_max.max(f);
+            }
+        }
+        (-f_min).min(f_max)
+    }
+
     #[inline]
     fn trim_branch(
         &self,
@@ -565,41 +703,7 @@ impl Vehicle {
         let poly = self.aero.elevon_poly(input.mach, alpha.to_degrees());
         let moment = MomentPoly::new(&poly, x_cg / C_REF_M, cos_a, sin_a);
         let qsc = q * S_REF_M2 * C_REF_M;
-        let max_eps = if self.max_eps_t_rad.is_finite() {
-            self.max_eps_t_rad.abs()
-        } else {
-            0.0
-        };
-
-        // TVC share.
-        let (eps_t, saturated_tvc) = match input.tvc {
-            TvcMode::Off => (0.0, false),
-            TvcMode::EpsT { eps_t_rad } => {
-                let e = if eps_t_rad.is_nan() { 0.0 } else { eps_t_rad };
-                let c = e.clamp(-max_eps, max_eps);
-                (c, c != e)
-            }
-            TvcMode::Ftvc { fraction } => {
-                let fr = if fraction.is_finite() { fraction } else { 0.0 };
-                let wanted_nm = -fr * qsc * moment.eval(0.0);
-                if wanted_nm == 0.0 {
-                    (0.0, false)
-                } else if thrust <= 0.0 || arm <= 0.0 {
-                    (0.0, true)
-                } else {
-                    let s = wanted_nm / (arm * thrust);
-                    let s_max = max_eps.sin();
-                    if s.abs() <= s_max {
-                        (s.asin(), false)
-                    } else {
-                        (max_eps.copysign(s), true)
-                    }
-                }
-            }
-        };
-        // sin(+-0) = +-0 exactly: skip the call without TVC (same bits).
-        let sin_eps = if eps_t == 0.0 { eps_t } else { eps_t.sin() };
-        let m_tvc = arm * thrust * sin_eps;
+        let (eps_t, saturated_tvc, m_tvc) = self.tvc_share(input.tvc, &moment, qsc, thrust, arm);
 
         if qsc <= 0.0 {
             return TrimResult {
