@@ -8,9 +8,27 @@ use super::types::{AlgoError, Individual};
 use ascent_shared::Bounds;
 use rand_chacha::ChaCha8Rng;
 
+/// What every algorithm keeps alike, borrowed: the accessors of [`Algorithm`] read it, so that
+/// an implementation writes [`Algorithm::common`] once instead of eight identical accessors.
+#[derive(Clone, Copy, Debug)]
+pub struct Common<'a> {
+    pub population: &'a [Individual],
+    pub archive: &'a [Individual],
+    pub generation: u64,
+    pub evaluations: u64,
+    pub n_obj: usize,
+    pub bounds: &'a Bounds,
+    pub pending: bool,
+}
+
 /// An ask/tell multi-objective optimiser. See the module docs for the protocol.
 pub trait Algorithm: Send {
-    fn name(&self) -> &'static str;
+    /// The state every algorithm has alike (population, archive, counters, bounds, whether an
+    /// ask is pending), which the accessors below read.
+    fn common(&self) -> Common<'_>;
+    fn name(&self) -> &'static str {
+        self.spec().name()
+    }
     /// The spec this algorithm was built from.
     fn spec(&self) -> AlgorithmSpec;
     /// Next batch of decision vectors to evaluate. The first call returns the initial population
@@ -20,13 +38,19 @@ pub trait Algorithm: Send {
     /// non-finite fitness; on error nothing changes and the ask stays pending.
     fn tell(&mut self, fitness: Vec<Vec<f64>>) -> Result<(), AlgoError>;
     /// Whether an ask is awaiting its tell.
-    fn is_pending(&self) -> bool;
+    fn is_pending(&self) -> bool {
+        self.common().pending
+    }
     /// The current population (empty before the initial population is told). For MOEA/D,
     /// member `i` belongs to weight vector `i`.
-    fn population(&self) -> &[Individual];
+    fn population(&self) -> &[Individual] {
+        self.common().population
+    }
     /// The algorithm's memory of good solutions: the tabu list (NSGA-II-tabu) or the external
     /// population (MOEA/D); empty for NSGA-II.
-    fn archive(&self) -> &[Individual];
+    fn archive(&self) -> &[Individual] {
+        self.common().archive
+    }
     /// Non-dominated members of population ∪ archive (duplicates removed): the result.
     fn front(&self) -> Vec<Individual> {
         let mut all: Vec<Individual> = self.population().to_vec();
@@ -34,11 +58,19 @@ pub trait Algorithm: Send {
         pareto::non_dominated(&all)
     }
     /// Completed generations (0 after the initial population is told).
-    fn generation(&self) -> u64;
+    fn generation(&self) -> u64 {
+        self.common().generation
+    }
     /// Fitness vectors received so far.
-    fn evaluations(&self) -> u64;
-    fn n_obj(&self) -> usize;
-    fn bounds(&self) -> &Bounds;
+    fn evaluations(&self) -> u64 {
+        self.common().evaluations
+    }
+    fn n_obj(&self) -> usize {
+        self.common().n_obj
+    }
+    fn bounds(&self) -> &Bounds {
+        self.common().bounds
+    }
     /// Recompute-free fitness swap for a stage switch. `f` holds new fitness for every
     /// population member (same order as [`Algorithm::population`]), optionally followed by new
     /// fitness for every archive member (same order as [`Algorithm::archive`]). With the

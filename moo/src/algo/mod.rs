@@ -34,7 +34,7 @@ mod spec;
 mod types;
 pub mod weights;
 
-pub use self::core::Algorithm;
+pub use self::core::{Algorithm, Common};
 pub use factory::{build, restore};
 pub use island::{select_from, Island, IslandState};
 pub use moead::Moead;

@@ -32,7 +32,7 @@
 
 use super::core::{
     check_fitness, check_migrants, check_replace_fitness, check_state_members, check_state_vectors,
-    queue_refill, restart_plan, Algorithm,
+    queue_refill, restart_plan, Algorithm, Common,
 };
 use super::operators::{polynomial_mutation, random_vector, shuffle};
 use super::params::{MoeadParams, WeightGeneration};
@@ -433,8 +433,16 @@ impl Moead {
 }
 
 impl Algorithm for Moead {
-    fn name(&self) -> &'static str {
-        self.spec().name()
+    fn common(&self) -> Common<'_> {
+        Common {
+            population: &self.pop,
+            archive: &self.ep,
+            generation: self.generation,
+            evaluations: self.evaluations,
+            n_obj: self.n_obj,
+            bounds: &self.bounds,
+            pending: self.pending.is_some(),
+        }
     }
 
     fn spec(&self) -> AlgorithmSpec {
@@ -544,34 +552,6 @@ impl Algorithm for Moead {
             }
         }
         Ok(())
-    }
-
-    fn is_pending(&self) -> bool {
-        self.pending.is_some()
-    }
-
-    fn population(&self) -> &[Individual] {
-        &self.pop
-    }
-
-    fn archive(&self) -> &[Individual] {
-        &self.ep
-    }
-
-    fn generation(&self) -> u64 {
-        self.generation
-    }
-
-    fn evaluations(&self) -> u64 {
-        self.evaluations
-    }
-
-    fn n_obj(&self) -> usize {
-        self.n_obj
-    }
-
-    fn bounds(&self) -> &Bounds {
-        &self.bounds
     }
 
     fn replace_fitness(&mut self, f: Vec<Vec<f64>>) -> Result<(), AlgoError> {

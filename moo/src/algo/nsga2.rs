@@ -55,7 +55,7 @@
 
 use super::core::{
     check_fitness, check_migrants, check_replace_fitness, check_state_members, check_state_vectors,
-    queue_refill, restart_plan, Algorithm,
+    queue_refill, restart_plan, Algorithm, Common,
 };
 use super::operators::{polynomial_mutation, random_vector, sbx, shuffle, tournament};
 use super::params::{Nsga2Params, TabuParams};
@@ -331,8 +331,16 @@ impl Nsga2 {
 }
 
 impl Algorithm for Nsga2 {
-    fn name(&self) -> &'static str {
-        self.spec().name()
+    fn common(&self) -> Common<'_> {
+        Common {
+            population: &self.pop,
+            archive: &self.tabu,
+            generation: self.generation,
+            evaluations: self.evaluations,
+            n_obj: self.n_obj,
+            bounds: &self.bounds,
+            pending: self.pending.is_some(),
+        }
     }
 
     fn spec(&self) -> AlgorithmSpec {
@@ -419,37 +427,9 @@ impl Algorithm for Nsga2 {
         Ok(())
     }
 
-    fn is_pending(&self) -> bool {
-        self.pending.is_some()
-    }
-
     fn best_order(&self) -> Vec<usize> {
         let f: Vec<Vec<f64>> = self.pop.iter().map(|i| i.f.clone()).collect();
         pareto::sort_population_with(&f, self.params.constraint)
-    }
-
-    fn population(&self) -> &[Individual] {
-        &self.pop
-    }
-
-    fn archive(&self) -> &[Individual] {
-        &self.tabu
-    }
-
-    fn generation(&self) -> u64 {
-        self.generation
-    }
-
-    fn evaluations(&self) -> u64 {
-        self.evaluations
-    }
-
-    fn n_obj(&self) -> usize {
-        self.n_obj
-    }
-
-    fn bounds(&self) -> &Bounds {
-        &self.bounds
     }
 
     fn replace_fitness(&mut self, f: Vec<Vec<f64>>) -> Result<(), AlgoError> {
