@@ -104,7 +104,7 @@ async fn main() -> anyhow::Result<()> {
          and ASCENT_WORKER_TOKEN[_FILE]) or mutual TLS (--tls-cert, --tls-key, --tls-client-ca)",
     )
     .map_err(anyhow::Error::msg)?;
-    let transport = args.limits.transport()?;
+    let transport = ascent_coordinator::transport(&args.limits)?;
     let tls = args.tls.config()?;
     let outbound = Outbound {
         token: tokens.worker.clone(),

@@ -5,7 +5,7 @@
 //! submitted after the refusals is accepted, and in
 //! `service_keeps_serving_after_every_refusal` runs to completion on the same workers.
 //!
-//! The caps are the documented defaults of `Limits` (coordinator/src/limits.rs) unless a test
+//! The caps are the documented defaults of `Limits` (spec/src/limits.rs) unless a test
 //! starts the coordinator with a flag. No test depends on timing; each is bounded by a timeout
 //! and its processes are killed on drop.
 

@@ -1,6 +1,6 @@
 """Job files (TOML, docs/jobs.md) and plain dicts to ``ascent.v1.JobSpec`` messages.
 
-The mapping is the same as the Rust CLI's (coordinator/src/spec.rs, ``From<&JobSpec> for
+The mapping is the same as the Rust CLI's (spec/src/lib.rs, ``From<&JobSpec> for
 pb::JobSpec``): numeric island ``params`` go to ``AlgorithmSpec.params``, every other value
 (strings, booleans as ``"true"``/``"false"``) to ``AlgorithmSpec.options``; the ascent problem's
 ``phase``, ``parameter_set``, ``nodes`` and numeric ``constraints`` have their own fields and
@@ -45,7 +45,7 @@ _TOPOLOGIES = {
     "free-form": pb.TOPOLOGY_FREE_FORM,
 }
 
-# coordinator/src/spec.rs `MigrationSpec` (serde defaults; the TOML key of `kind` is `type`).
+# spec/src/lib.rs `MigrationSpec` (serde defaults; the TOML key of `kind` is `type`).
 _MIGRATION_KEYS = {
     "interval",
     "migrants",

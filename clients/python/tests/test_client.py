@@ -256,7 +256,7 @@ def test_cancel_ends_the_job_cancelled(client):
 )
 def test_example_job_files_convert_as_the_coordinator_reads_them(client, job_file):
     """Every example job file, converted here, is accepted, and the coordinator's own
-    re-encoding of what it parsed (GetJob.spec, coordinator/src/spec.rs) equals what was sent:
+    re-encoding of what it parsed (GetJob.spec, spec/src/lib.rs) equals what was sent:
     params/options split, booleans, integers, ascent config_json all round-trip."""
     spec = load_job(REPO / "examples" / "jobs" / job_file, generations=1)
     job_id = client.submit(spec)

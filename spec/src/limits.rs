@@ -1,7 +1,8 @@
 //! Limits and caps of a coordinator: what one job may ask for, how many jobs may run at once,
 //! and the transport limits of the gRPC server. Every field is a command-line flag (and an
 //! `ASCENT_*` environment variable) of `ascent-coordinator`, with the documented default.
-//! `Limits::default()` equals the flags' defaults.
+//! `Limits::default()` equals the flags' defaults. The coordinator turns the transport fields
+//! into its server's `ascent_net::Transport` (`ascent_coordinator::transport`).
 
 use clap::Args;
 
@@ -57,16 +58,6 @@ impl Limits {
     pub fn request_limit(&self) -> usize {
         self.max_request_bytes.min(self.max_message_bytes)
     }
-
-    /// The transport limits of the coordinator's gRPC server.
-    pub fn transport(&self) -> Result<ascent_net::Transport, ascent_net::TransportError> {
-        ascent_net::Transport::new(
-            self.max_message_bytes,
-            self.request_timeout_s,
-            self.concurrency_per_connection,
-            self.max_concurrent_streams,
-        )
-    }
 }
 
 impl Default for Limits {
@@ -84,16 +75,5 @@ impl Default for Limits {
             concurrency_per_connection: 256,
             max_concurrent_streams: 1024,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn default_limits_make_a_transport() {
-        let d = Limits::default().transport().expect("defaults");
-        assert_eq!(d.max_message_bytes, ascent_proto::MAX_MESSAGE_BYTES);
     }
 }

@@ -1,10 +1,14 @@
-//! The Rust-side job specification: the TOML job-file format (docs/jobs.md), the run directory's
+//! # ascent-spec
+//!
+//! The Rust-side job specification (issue #26's `spec/` crate; the coordinator re-exports it as
+//! `ascent_coordinator::spec`, and the job limits as `ascent_coordinator::limits`): the TOML job-file format (docs/jobs.md), the run directory's
 //! `spec.json`, and the target of `TryFrom<pb::JobSpec>`. One validation function,
 //! [`JobSpec::validate`], turns a spec into a [`ValidJob`] or a [`SpecError`] naming the field
 //! (e.g. `archipelago.islands[0].population: must be >= 8, got 2`). Pure: no I/O.
 
-use crate::algo::{self, AlgorithmSpec};
-use crate::problem::{self, ProblemInfo};
+pub mod limits;
+
+use ascent_moo::algo::{self, AlgorithmSpec};
 use ascent_moo::algo::{MigrationRate, ReplacementPolicy, SelectionPolicy};
 pub use ascent_moo::archipelago::{island_seed, Shrink, ShrinkMode, Topology};
 use ascent_moo::archipelago::{
@@ -14,6 +18,7 @@ use ascent_moo::archipelago::{
 use ascent_moo::refine::{self as refine, RefineAlgorithm, RefineConfig};
 use ascent_moo::Plan;
 use ascent_problems::spec::narrow;
+use ascent_problems::{self as problem, ProblemInfo};
 use ascent_proto::pb;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -204,7 +209,7 @@ fn refine_target(
                 )
             });
     }
-    crate::objective::parse(text, &info.raw_names).map_err(|m| err(field, m))
+    ascent_moo::objective::parse(text, &info.raw_names).map_err(|m| err(field, m))
 }
 
 fn default_refine_algorithm() -> String {
@@ -766,7 +771,7 @@ impl JobSpec {
             }
             let mut exprs = Vec::new();
             for (j, o) in s.objectives.iter().enumerate() {
-                let e = crate::objective::parse(o, &info.raw_names)
+                let e = ascent_moo::objective::parse(o, &info.raw_names)
                     .map_err(|m| err(format!("{field}.objectives[{j}]"), m))?;
                 exprs.push(e);
             }
