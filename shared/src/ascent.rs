@@ -1791,6 +1791,23 @@ impl AscentProblem {
             .last()
             .cloned()
             .unwrap_or(StopReason::NonFinite("nothing flown".into()));
+        let mut raw = raw;
+        if self.phase == Phase::Mission
+            && self.spec.apex_floor_m.is_some()
+            && self.spec.h_obj_m != 0.0
+            && !matches!(
+                stop_reason,
+                StopReason::GammaNegative | StopReason::TargetAltitude
+            )
+        {
+            // A transfer starts at the coast's apex: a flight that ended elsewhere (the time
+            // limit, fuel, a crash) has no apex to start from, so f7 measures it as the direct
+            // ascent does, by its shortfall to the orbit altitude (fitness version 2, mission
+            // revision 2; before it, a coast still climbing above the floor at the time limit
+            // had f7 = 0).
+            let direct = ((self.spec.h_obj_m - raw.h_f_m) / self.spec.h_obj_m).abs();
+            raw.f7 = raw.f7.max(direct);
+        }
         let infeasible_reasons = self.infeasible_reasons(legs, reference, &raw);
         let feasible = infeasible_reasons.is_empty();
         let raw_vec = raw.to_vec();

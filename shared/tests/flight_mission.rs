@@ -323,3 +323,33 @@ fn transfer_floor_accepts_an_apex_above_it() {
         mission(serde_json::json!({ "mission": { "transfer_min_apex_m": 500000.0 } })).unwrap_err();
     assert!(e.contains("mission.transfer_min_apex_m"), "{e}");
 }
+
+/// With a transfer floor, a flight that ends neither at its apex nor at the orbit altitude
+/// (here the time limit, 300 s into the acceleration) has no apex to transfer from: f7 is the
+/// direct ascent's shortfall to the orbit altitude, |408 km - h_f| / 408 km, not the shortfall
+/// below the floor (which gave a coast still climbing above the floor at the time limit
+/// f7 = 0: the first limiter runs' fronts were full of such flights).
+#[test]
+fn transfer_floor_does_not_excuse_a_flight_that_never_reached_its_apex() {
+    let p = mission(serde_json::json!({
+        "mission": { "transfer_min_apex_m": 120000.0 },
+        "propagation": { "max_time_s": 300.0 },
+    }))
+    .unwrap();
+    let f = p.fly(&vector(20.5, 2500.0)).unwrap();
+    let ev = &f.evaluation;
+    assert_eq!(
+        ev.stop_reason,
+        ascent_shared::propagation::StopReason::TimeLimit
+    );
+    let h = f.legs.last().unwrap().trajectory.final_sample.alt_m;
+    assert!(h < 120_000.0, "{h}");
+    let f7 = ev.raw_objectives().f7;
+    assert!(
+        (f7 - (408_000.0 - h) / 408_000.0).abs() < 1e-12,
+        "f7 {f7}, h {h}"
+    );
+    assert!(f7 > (120_000.0 - h) / 120_000.0 || h < 0.0);
+    assert!(!ev.feasible);
+    assert_eq!(p.evaluate(&vector(20.5, 2500.0)).unwrap().raw, ev.raw);
+}
