@@ -110,6 +110,28 @@ pub struct Vehicle {
     pub x_ct_m: f64,
 }
 
+/// The trim's input sanitising (module docs, "Degenerate inputs"): alpha finite (else 0), q
+/// and thrust positive and finite (else 0).
+#[inline]
+fn sanitised(input: &TrimInput) -> (f64, f64, f64) {
+    let alpha = if input.alpha_rad.is_finite() {
+        input.alpha_rad
+    } else {
+        0.0
+    };
+    let q = if input.q_pa > 0.0 && input.q_pa < f64::INFINITY {
+        input.q_pa
+    } else {
+        0.0
+    };
+    let thrust = if input.thrust_n > 0.0 && input.thrust_n < f64::INFINITY {
+        input.thrust_n
+    } else {
+        0.0
+    };
+    (alpha, q, thrust)
+}
+
 /// Tolerance of the elevon solve on |M_cg| / (q S c).
 const TRIM_TOL: f64 = 1e-12;
 
@@ -144,6 +166,15 @@ impl MomentPoly {
 }
 
 impl MomentPoly {
+    /// Coefficients of the derivative in the elevon (ascending).
+    fn derivative(&self) -> [f64; ELEVON_POLY_DEGREE] {
+        let mut dc = [0.0; ELEVON_POLY_DEGREE];
+        for (k, d) in dc.iter_mut().enumerate() {
+            *d = (k + 1) as f64 * self.c[k + 1];
+        }
+        dc
+    }
+
     /// Sufficient test that the moment is strictly monotone in [-20, 20] deg: the derivative's
     /// constant term exceeds the bound of its other terms over the interval.
     fn is_monotone_on_limits(&self) -> bool {
@@ -245,11 +276,7 @@ fn solve_nearest(m: &MomentPoly, offset: f64, prev: f64) -> (f64, bool, Option<f
     if let Some(local) = solve_local(m, offset, prev) {
         return local;
     }
-    let mut dc = [0.0; ELEVON_POLY_DEGREE];
-    for (k, d) in dc.iter_mut().enumerate() {
-        *d = (k + 1) as f64 * m.c[k + 1];
-    }
-    let crit = poly_roots_in(&dc, -ELEVON_MAX_DEG, ELEVON_MAX_DEG);
+    let crit = poly_roots_in(&m.derivative(), -ELEVON_MAX_DEG, ELEVON_MAX_DEG);
     let f_first = f(-ELEVON_MAX_DEG);
     let (mut lo, mut f_lo) = (-ELEVON_MAX_DEG, f_first);
     let mut best: Option<(f64, f64, Option<f64>)> = None; // (distance, root, residual)
@@ -630,21 +657,10 @@ impl Vehicle {
         if lo_e.is_nan() || hi_e.is_nan() || lo_e > hi_e {
             return -1.0;
         }
-        let alpha = if input.alpha_rad.is_finite() {
-            input.alpha_rad
-        } else {
-            0.0
-        };
-        let q = if input.q_pa > 0.0 && input.q_pa < f64::INFINITY {
-            input.q_pa
-        } else {
+        let (alpha, q, thrust) = sanitised(input);
+        if q == 0.0 {
             return 0.0;
-        };
-        let thrust = if input.thrust_n > 0.0 && input.thrust_n < f64::INFINITY {
-            input.thrust_n
-        } else {
-            0.0
-        };
+        }
         let (sin_a, cos_a) = alpha.sin_cos();
         let x_cg = x_cg_m(input.mass_kg);
         let arm = self.x_ct_m - x_cg;
@@ -661,11 +677,7 @@ impl Vehicle {
         // only raise the margin, not change its sign; the root bracketing needs only the sign).
         let straddles = f_min <= 0.0 && f_max >= 0.0;
         if !straddles && !moment.is_monotone_between(lo_e, hi_e) {
-            let mut dc = [0.0; ELEVON_POLY_DEGREE];
-            for (k, d) in dc.iter_mut().enumerate() {
-                *d = (k + 1) as f64 * moment.c[k + 1];
-            }
-            for &x in poly_roots_in(&dc, lo_e, hi_e).as_slice() {
+            for &x in poly_roots_in(&moment.derivative(), lo_e, hi_e).as_slice() {
                 let f = moment.eval(x) + offset;
                 f_min = f_min.min(f);
                 f_max = f_max.max(f);
@@ -683,21 +695,7 @@ impl Vehicle {
         continued: bool,
         max_move_deg: f64,
     ) -> TrimResult {
-        let alpha = if input.alpha_rad.is_finite() {
-            input.alpha_rad
-        } else {
-            0.0
-        };
-        let q = if input.q_pa > 0.0 && input.q_pa < f64::INFINITY {
-            input.q_pa
-        } else {
-            0.0
-        };
-        let thrust = if input.thrust_n > 0.0 && input.thrust_n < f64::INFINITY {
-            input.thrust_n
-        } else {
-            0.0
-        };
+        let (alpha, q, thrust) = sanitised(input);
         let x_cg = x_cg_m(input.mass_kg);
         let arm = self.x_ct_m - x_cg;
         let poly = self.aero.elevon_poly(input.mach, alpha.to_degrees());
