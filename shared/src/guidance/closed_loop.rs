@@ -358,18 +358,6 @@ impl NodeSteering {
         self.limit_hold(u, tvc, a)
     }
 
-    /// An alpha set's command cut by the trim limiter (the node value itself is not clamped
-    /// to the steering range, as before).
-    pub fn alpha_node_limited(
-        &self,
-        u: &GuidanceInput<'_>,
-        tvc: TvcMode,
-        alpha_rad: f64,
-        continuous: bool,
-    ) -> f64 {
-        self.trim_limited(u, tvc, alpha_rad, continuous)
-    }
-
     /// [`Self::alpha_for_rate`] before the clamp to the steering range.
     fn alpha_for_rate_unclamped(&self, u: &GuidanceInput<'_>, gamma_dot_c: f64) -> f64 {
         let s = &u.sph;

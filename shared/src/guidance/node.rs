@@ -442,7 +442,8 @@ impl NodeGuidance {
         let steer = self.alpha.eval_from(x, ha);
         self.hints = hints;
         let alpha_rad = match self.set.steering {
-            Steering::Alpha => self.steer.alpha_node_limited(input, tvc, steer, !hold),
+            // An alpha set's node value is not clamped to the steering range, as before.
+            Steering::Alpha => self.steer.trim_limited(input, tvc, steer, !hold),
             Steering::Gamma => gamma_alpha(&mut self.steer, input, steer, tvc),
             Steering::GammaDot if hold => self.steer.alpha_for_rate_hold(input, steer, tvc),
             Steering::GammaDot => self.steer.alpha_for_rate(input, steer, tvc),
