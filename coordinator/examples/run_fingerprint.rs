@@ -93,7 +93,16 @@ fn main() {
                     }
                 }
                 fnv(&mut h, format!("{:?}", r.migrations).as_bytes());
-                fnv(&mut h, format!("{:?}", r.shrinks).as_bytes());
+                // Field by field (not the record's Debug form), so that a record gaining a
+                // field keeps the fingerprints comparable.
+                for s in &r.shrinks {
+                    fnv(&mut h, &(s.stage as u64).to_le_bytes());
+                    fnv(&mut h, &(s.island as u64).to_le_bytes());
+                    for v in s.x.iter().chain(&s.raw).chain(&s.lower).chain(&s.upper) {
+                        fnv(&mut h, &v.to_bits().to_le_bytes());
+                    }
+                    fnv(&mut h, &[u8::from(s.feasible)]);
+                }
                 for (i, ind) in r.front() {
                     fnv(&mut h, &i.to_le_bytes());
                     for v in ind.x.iter().chain(&ind.f) {

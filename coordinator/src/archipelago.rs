@@ -5,8 +5,8 @@
 
 pub use ascent_moo::archipelago::*;
 pub use ascent_moo::run::{
-    failed_outcome, run_in_process, Asks, Boundary, InProcessRun, Plan, RawEvaluator, Run,
-    RunError, StageStart,
+    failed_outcome, run_in_process, Asks, Boundary, InProcessRun, IslandState, Plan, RawEntry,
+    RawEvaluator, Run, RunError, RunState, StageStart,
 };
 
 use crate::spec::{JobSpec, ValidJob};

@@ -9,9 +9,9 @@
 //! and writes shortest round-trip decimals; raw objective vectors (which may hold any finite
 //! or non-finite value) are stored as IEEE-754 bit patterns.
 
-use crate::algo::{self, Algorithm};
-use crate::archipelago::{IslandRun, MigrationRecord, MigratorState};
-use crate::spec::ValidJob;
+use crate::archipelago::{
+    IslandState, MigrationRecord, MigratorState, Plan, Run, RunState, ShrinkRecord,
+};
 use ascent_proto::pb;
 use serde::{Deserialize, Serialize};
 
@@ -49,21 +49,6 @@ pub enum CheckpointError {
 /// The spec's identity in a checkpoint: the one spec hash of the workspace.
 pub use crate::spec::spec_hash;
 
-/// One raw evaluation of an island: decision vector, raw objective bits, feasibility.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RawEntry {
-    pub x: Vec<f64>,
-    pub raw_bits: Vec<u64>,
-    pub feasible: bool,
-}
-
-/// One island: the algorithm's full state and the raw evaluations of its members.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct IslandCheckpoint {
-    pub algorithm: serde_json::Value,
-    pub raw: Vec<RawEntry>,
-}
-
 /// A hypervolume sample (pb::HypervolumeSample).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HvSample {
@@ -84,7 +69,9 @@ pub struct Quarantined {
 }
 
 /// The state of a sync-mode job at the boundary after generation `generation` (its stage
-/// switch and migration barrier done, its progress event sent).
+/// switch and migration barrier done, its progress event sent): the run's [`RunState`]
+/// (`generation`, `stage`, `islands`, `migrator`, kept as top-level fields of the file) and what
+/// the service keeps around it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
     pub format_version: u32,
@@ -101,14 +88,14 @@ pub struct Checkpoint {
     /// Restarts before this checkpoint was written.
     pub restarts: u32,
     pub reference: Vec<f64>,
-    pub islands: Vec<IslandCheckpoint>,
+    pub islands: Vec<IslandState>,
     pub migrator: MigratorState,
     pub migrations: Vec<MigrationRecord>,
     pub hypervolume_history: Vec<HvSample>,
     pub quarantined: Vec<Quarantined>,
-    /// The bounds shrinks made so far (pb::ShrinkRecord).
+    /// The bounds shrinks made so far (`JobResult.shrinks`).
     #[serde(default)]
-    pub shrinks: Vec<ShrinkEntry>,
+    pub shrinks: Vec<ShrinkRecord>,
     /// Set when the checkpoint was taken during the refinement after the global stages
     /// (`generation` is then the last one): its state at an iteration boundary.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -124,66 +111,17 @@ pub struct RefineCheckpoint {
     pub global_stop: String,
 }
 
-/// A bounds shrink (pb::ShrinkRecord); the centre's raw objectives as IEEE-754 bits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ShrinkEntry {
-    pub stage: u32,
-    pub generation: u32,
-    pub island: u32,
-    pub x: Vec<f64>,
-    pub raw_bits: Vec<u64>,
-    pub feasible: bool,
-    pub lower: Vec<f64>,
-    pub upper: Vec<f64>,
-}
-
-pub fn shrink_to_pb(s: &ShrinkEntry) -> pb::ShrinkRecord {
+/// The protobuf form of a shrink record (`JobResult.shrinks`).
+pub fn shrink_to_pb(r: &ShrinkRecord) -> pb::ShrinkRecord {
     pb::ShrinkRecord {
-        stage: s.stage,
-        generation: s.generation,
-        island: s.island,
-        x: s.x.clone(),
-        raw: s.raw_bits.iter().map(|b| f64::from_bits(*b)).collect(),
-        feasible: s.feasible,
-        lower: s.lower.clone(),
-        upper: s.upper.clone(),
-    }
-}
-
-pub fn shrink_from_pb(s: &pb::ShrinkRecord) -> ShrinkEntry {
-    ShrinkEntry {
-        stage: s.stage,
-        generation: s.generation,
-        island: s.island,
-        x: s.x.clone(),
-        raw_bits: s.raw.iter().map(|v| v.to_bits()).collect(),
-        feasible: s.feasible,
-        lower: s.lower.clone(),
-        upper: s.upper.clone(),
-    }
-}
-
-impl IslandCheckpoint {
-    pub fn of(isl: &IslandRun) -> Self {
-        let mut raw: Vec<RawEntry> = isl
-            .raw
-            .iter()
-            .map(|(k, (r, feasible))| RawEntry {
-                x: k.iter().map(|b| f64::from_bits(*b)).collect(),
-                raw_bits: r.iter().map(|v| v.to_bits()).collect(),
-                feasible: *feasible,
-            })
-            .collect();
-        // Deterministic file contents (the map's order is not).
-        raw.sort_by(|a, b| {
-            let ka: Vec<u64> = a.x.iter().map(|v| v.to_bits()).collect();
-            let kb: Vec<u64> = b.x.iter().map(|v| v.to_bits()).collect();
-            ka.cmp(&kb)
-        });
-        Self {
-            algorithm: isl.algo.state(),
-            raw,
-        }
+        stage: r.stage as u32,
+        generation: r.generation as u32,
+        island: r.island as u32,
+        x: r.x.clone(),
+        raw: r.raw.clone(),
+        feasible: r.feasible,
+        lower: r.lower.clone(),
+        upper: r.upper.clone(),
     }
 }
 
@@ -263,52 +201,22 @@ impl Checkpoint {
         })
     }
 
-    /// Rebuilds the islands of `valid` from the checkpoint (each algorithm restored from its
-    /// state under the island's spec; checks island count and dimensions).
-    pub fn islands(&self, valid: &ValidJob, path: &str) -> Result<Vec<IslandRun>, CheckpointError> {
-        let invalid = |message: String| CheckpointError::Invalid {
+    /// The run's part of the checkpoint.
+    pub fn run_state(&self) -> RunState {
+        RunState {
+            generation: self.generation,
+            stage: self.stage,
+            islands: self.islands.clone(),
+            migrator: self.migrator.clone(),
+        }
+    }
+
+    /// The run of `plan` continued from the checkpoint ([`Run::restore`]; the island count, the
+    /// stage and each island's objectives and dimension are checked against the plan).
+    pub fn restore_run(&self, plan: Plan, path: &str) -> Result<Run, CheckpointError> {
+        Run::restore(plan, self.run_state()).map_err(|message| CheckpointError::Invalid {
             path: path.into(),
             message,
-        };
-        if self.islands.len() != valid.islands.len() {
-            return Err(invalid(format!(
-                "{} islands, the spec has {}",
-                self.islands.len(),
-                valid.islands.len()
-            )));
-        }
-        if self.stage >= valid.stages.len() {
-            return Err(invalid(format!(
-                "stage {} of a spec with {} stages",
-                self.stage,
-                valid.stages.len()
-            )));
-        }
-        let n_obj = valid.stages[self.stage].exprs.len();
-        let mut out = Vec::with_capacity(self.islands.len());
-        for (i, (ck, isl)) in self.islands.iter().zip(&valid.islands).enumerate() {
-            let a: Box<dyn Algorithm> = algo::restore(&isl.algorithm, &ck.algorithm)
-                .map_err(|e| invalid(format!("island {i}: {e}")))?;
-            if a.n_obj() != n_obj || a.bounds().dim() != valid.info.bounds.dim() {
-                return Err(invalid(format!(
-                    "island {i}: {} objectives in dimension {}, expected {n_obj} in {}",
-                    a.n_obj(),
-                    a.bounds().dim(),
-                    valid.info.bounds.dim()
-                )));
-            }
-            let mut run = IslandRun::new(a);
-            for e in &ck.raw {
-                run.raw.insert(
-                    crate::archipelago::key(&e.x),
-                    (
-                        e.raw_bits.iter().map(|b| f64::from_bits(*b)).collect(),
-                        e.feasible,
-                    ),
-                );
-            }
-            out.push(run);
-        }
-        Ok(out)
+        })
     }
 }

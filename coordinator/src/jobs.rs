@@ -4,7 +4,7 @@
 //! The coordinator never evaluates a decision vector itself: with no worker it waits.
 
 use crate::algo::{self, Individual};
-use crate::archipelago::{self as arch, Boundary, IslandRun, MigrationRecord, Migrator, Run};
+use crate::archipelago::{self as arch, Boundary, IslandRun, MigrationRecord, Run};
 use crate::checkpoint::{self as ckpt, Checkpoint};
 use crate::dispatch::{DispatchError, DispatchOptions, EvalOutcome, WorkerPool};
 use crate::error::Error;
@@ -441,20 +441,6 @@ pub fn migration_to_pb(r: &MigrationRecord) -> pb::MigrationRecord {
     }
 }
 
-/// A bounds shrink made when the stage starting at `generation` began.
-pub fn shrink_to_pb(r: &arch::ShrinkRecord, generation: u64) -> pb::ShrinkRecord {
-    pb::ShrinkRecord {
-        stage: r.stage as u32,
-        generation: generation as u32,
-        island: r.island as u32,
-        x: r.x.clone(),
-        raw: r.raw.clone(),
-        feasible: r.feasible,
-        lower: r.lower.clone(),
-        upper: r.upper.clone(),
-    }
-}
-
 /// Metrics of the current populations for the current stage.
 struct Metrics {
     hypervolume: f64,
@@ -568,7 +554,7 @@ struct Loop {
     /// Vectors quarantined by the dispatcher, in the order met.
     quarantined: Vec<pb::QuarantinedVector>,
     /// Bounds shrinks made so far, in stage order.
-    shrinks: Vec<pb::ShrinkRecord>,
+    shrinks: Vec<arch::ShrinkRecord>,
     /// The verification of the result (ascent jobs that succeeded).
     verification: Vec<pb::Verification>,
     verification_evaluations: u64,
@@ -836,24 +822,28 @@ impl Loop {
     ) {
         let t0 = Instant::now();
         self.ck_last = Some(t0);
+        let state = match run.state() {
+            Ok(s) => s,
+            Err(e) => {
+                // A driver bug, not a storage fault: the boundary is not checkpointed.
+                tracing::error!(job = %self.job.id, generation = completed, "checkpoint: {e}");
+                return;
+            }
+        };
         let ck = Checkpoint {
             format_version: ckpt::FORMAT_VERSION,
             spec_hash: self.spec_hash.clone(),
             job_id: self.job.id.clone(),
-            generation: completed,
-            stage: self.stage,
+            generation: state.generation,
+            stage: state.stage,
             evaluations: self.evaluations,
             failed_evaluations: self.failed_evaluations,
             wall_time_s: self.start.elapsed().as_secs_f64(),
             dispatch_time_s: self.dispatch_time_s,
             restarts: self.restarts,
             reference: self.reference.clone(),
-            islands: run
-                .islands()
-                .iter()
-                .map(ckpt::IslandCheckpoint::of)
-                .collect(),
-            migrator: run.migrator().state(),
+            islands: state.islands,
+            migrator: state.migrator,
             migrations: self.migrations.clone(),
             hypervolume_history: self
                 .hypervolume_history
@@ -865,7 +855,7 @@ impl Loop {
                 .iter()
                 .map(ckpt::quarantined_from_pb)
                 .collect(),
-            shrinks: self.shrinks.iter().map(ckpt::shrink_from_pb).collect(),
+            shrinks: self.shrinks.clone(),
             refine,
         };
         let copy_s = t0.elapsed().as_secs_f64();
@@ -892,11 +882,9 @@ impl Loop {
             .join(ckpt::FILE_NAME)
             .display()
             .to_string();
-        let islands = ck.islands(&self.valid, &path).map_err(|e| e.to_string())?;
-        let mut migrator = Migrator::new(self.valid.archipelago.clone(), self.valid.spec.seed);
-        migrator
-            .restore_state(ck.migrator, &self.valid.stages, ck.stage)
-            .map_err(|e| format!("checkpoint {path}: {e}"))?;
+        let run = ck
+            .restore_run(self.valid.plan(), &path)
+            .map_err(|e| e.to_string())?;
         self.stage = ck.stage;
         self.evaluations = ck.evaluations;
         self.failed_evaluations = ck.failed_evaluations;
@@ -910,14 +898,7 @@ impl Loop {
         self.migrations = ck.migrations;
         self.hypervolume_history = ck.hypervolume_history.iter().map(ckpt::hv_to_pb).collect();
         self.quarantined = ck.quarantined.iter().map(ckpt::quarantined_to_pb).collect();
-        self.shrinks = ck.shrinks.iter().map(ckpt::shrink_to_pb).collect();
-        let run = Run::resume(
-            self.valid.plan(),
-            islands,
-            migrator,
-            ck.stage,
-            ck.generation,
-        );
+        self.shrinks = ck.shrinks;
         Ok((run, ck.generation))
     }
 
@@ -1174,7 +1155,7 @@ impl Loop {
             if let Some(start) = boundary.stage_start {
                 let st = start.stage;
                 if let Some(sh) = &start.shrunk {
-                    self.shrinks.push(shrink_to_pb(&sh.record, completed));
+                    self.shrinks.push(sh.record.clone());
                 }
                 self.reference = self.reference_for_stage(&start.front);
                 let mut msg = format!(
@@ -1430,7 +1411,7 @@ impl Loop {
             dispatch: Some(self.dopts.stats.to_pb()),
             restarts: self.restarts,
             resumed_from_generation: self.resumed_from as u32,
-            shrinks: self.shrinks.clone(),
+            shrinks: self.shrinks.iter().map(ckpt::shrink_to_pb).collect(),
             verification: self.verification.clone(),
             verification_quantities: if self.verification.is_empty() {
                 vec![]

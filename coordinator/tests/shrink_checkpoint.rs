@@ -12,7 +12,8 @@ use ascent_coordinator::archipelago::{
     apply_shrink, key, migrate_islands, run_in_process, shrink_centre, shrunk_bounds, switch_stage,
     tell_raw, IslandRun, Migrator, Run,
 };
-use ascent_coordinator::checkpoint::{self, Checkpoint, CheckpointError, IslandCheckpoint};
+use ascent_coordinator::archipelago::{IslandState, ShrinkRecord};
+use ascent_coordinator::checkpoint::{self, Checkpoint, CheckpointError};
 use ascent_coordinator::objective::compose_all;
 use ascent_coordinator::problem::build_problem;
 use ascent_coordinator::spec::{from_toml, JobSpec, Shrink, ShrinkMode, ValidJob};
@@ -231,7 +232,7 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
     let (ci, cx, craw2, cfeas) =
         shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
     switch_stage(&mut st.islands, &valid.stages[1].exprs).expect("switch");
-    let sh = apply_shrink(&mut st.islands, &valid.stages, &valid.info.bounds, 0, 1)
+    let sh = apply_shrink(&mut st.islands, &valid.stages, &valid.info.bounds, 0, 1, 4)
         .expect("shrink")
         .expect("stage 1 shrinks");
     let msg = &sh.message;
@@ -246,6 +247,7 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
     );
     // The record (JobResult.shrinks) names the same centre, its raw vector and the box.
     assert_eq!(sh.record.stage, 1);
+    assert_eq!(sh.record.generation, 4);
     assert_eq!(sh.record.island, ci);
     assert_eq!(sh.record.x, cx);
     assert_eq!(sh.record.raw, craw2);
@@ -356,7 +358,7 @@ fn shrink_centre_without_a_feasible_member_is_the_least_violating() {
     let (_, cx, _, feasible) = shrink_centre(&st.islands, &valid.stages[0].exprs).expect("centre");
     assert!(feasible);
     assert_eq!(cx, all[5 % all.len()].1, "feasible first");
-    let sh = apply_shrink(&mut st.islands, &valid.stages, &valid.info.bounds, 0, 1)
+    let sh = apply_shrink(&mut st.islands, &valid.stages, &valid.info.bounds, 0, 1, 4)
         .expect("shrink")
         .expect("stage 1 shrinks");
     assert!(
@@ -406,7 +408,7 @@ fn checkpoint_of(st: &State, spec: &JobSpec, generation: u64) -> Checkpoint {
         dispatch_time_s: 0.0,
         restarts: 0,
         reference: vec![1.5, 2.5],
-        islands: st.islands.iter().map(IslandCheckpoint::of).collect(),
+        islands: st.islands.iter().map(IslandState::of).collect(),
         migrator: st.migrator.state(),
         migrations: st.migrations.clone(),
         hypervolume_history: vec![],
@@ -418,11 +420,9 @@ fn checkpoint_of(st: &State, spec: &JobSpec, generation: u64) -> Checkpoint {
 
 fn restore(bytes: &[u8], spec: &JobSpec, valid: &ValidJob) -> State {
     let ck = Checkpoint::parse(bytes, "test", &checkpoint::spec_hash(spec)).expect("parse");
-    let islands = ck.islands(valid, "test").expect("islands");
-    let mut migrator = Migrator::new(valid.archipelago.clone(), valid.spec.seed);
-    migrator
-        .restore_state(ck.migrator.clone(), &valid.stages, ck.stage)
-        .expect("migrator");
+    let run = ck.restore_run(valid.plan(), "test").expect("restore");
+    assert_eq!((run.completed(), run.stage()), (ck.generation, ck.stage));
+    let (islands, migrator, _) = run.into_parts();
     State {
         islands,
         migrator,
@@ -501,7 +501,7 @@ fn foreign_checkpoints_are_refused() {
     assert!(matches!(e, CheckpointError::Parse { .. }), "{e}");
     // A checkpoint of a spec with a different island layout does not fit.
     let two = from_toml(&specs::zdt1_toml("seed = 77", 0, &[("nsga2", 20)], "", 4)).expect("spec");
-    let e = match ck.islands(&two.validate().expect("valid"), "ck") {
+    let e = match ck.restore_run(two.validate().expect("valid").plan(), "ck") {
         Err(e) => e,
         Ok(_) => panic!("a checkpoint of another island layout was accepted"),
     };
@@ -544,7 +544,7 @@ fn shrink_records_round_trip_through_a_checkpoint() {
     let valid = spec.validate().expect("valid");
     let mut eval = evaluator(&spec);
     let st = start(&valid, &mut eval);
-    let rec = ascent_proto::pb::ShrinkRecord {
+    let rec = ShrinkRecord {
         stage: 1,
         generation: 4,
         island: 2,
@@ -555,7 +555,7 @@ fn shrink_records_round_trip_through_a_checkpoint() {
         upper: vec![0.2625; 30],
     };
     let mut ck = checkpoint_of(&st, &spec, 0);
-    ck.shrinks = vec![checkpoint::shrink_from_pb(&rec)];
+    ck.shrinks = vec![rec.clone()];
     let hash = checkpoint::spec_hash(&spec);
     let back = Checkpoint::parse(&ck.to_bytes(), "ck", &hash).expect("parse");
     assert_eq!(back.shrinks.len(), 1);

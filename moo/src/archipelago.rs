@@ -720,14 +720,21 @@ pub fn shrunk_bounds(
     ascent_shared::Bounds { lower, upper }
 }
 
-/// A bounds shrink made when stage `stage` started: the centre [`shrink_centre`] chose (from
-/// island `island`; its raw objective vector is the start the stage works from) and the box
-/// every island restarted inside. Reported as `JobResult.shrinks` and kept in checkpoints.
-#[derive(Debug, Clone, PartialEq)]
+/// A bounds shrink made when stage `stage` started after generation `generation`: the centre
+/// [`shrink_centre`] chose (from island `island`; its raw objective vector is the start the
+/// stage works from) and the box every island restarted inside.
+///
+/// The one shrink record of the workspace: the job service reports it as `JobResult.shrinks`
+/// (its protobuf form), keeps it in checkpoints (this serde form, the raw vector as IEEE-754
+/// bits under `raw_bits`, so any value round-trips), and the thesis store keeps it in its
+/// stored-run form.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShrinkRecord {
     pub stage: usize,
+    pub generation: u64,
     pub island: usize,
     pub x: Vec<f64>,
+    #[serde(rename = "raw_bits", with = "crate::bits")]
     pub raw: Vec<f64>,
     pub feasible: bool,
     pub lower: Vec<f64>,
@@ -746,14 +753,16 @@ pub struct Shrunk {
 /// `prev_stage`'s objectives, computes [`shrunk_bounds`] and restarts every island inside them
 /// ([`Algorithm::restart_within`]: the centre in slot 0, the other slots re-initialised from
 /// the island's own generator). The caller then evaluates the re-initialised slots (one ask/tell
-/// per island) before any migration. Returns the event message and the record, or `None`
-/// without a shrink.
+/// per island) before any migration. `generation` is the completed generation the stage starts
+/// after (for the record). Returns the event message and the record, or `None` without a
+/// shrink.
 pub fn apply_shrink(
     islands: &mut [IslandRun],
     stages: &[Stage],
     bounds0: &ascent_shared::Bounds,
     prev_stage: usize,
     stage: usize,
+    generation: u64,
 ) -> Result<Option<Shrunk>, String> {
     let Some(shrink) = stages[stage].shrink else {
         return Ok(None);
@@ -793,6 +802,7 @@ pub fn apply_shrink(
         message,
         record: ShrinkRecord {
             stage,
+            generation,
             island: from,
             x,
             raw,

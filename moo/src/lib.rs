@@ -24,4 +24,24 @@ pub mod objective;
 pub mod refine;
 pub mod run;
 
-pub use run::{Asks, Boundary, Plan, Run, RunError, StageStart};
+/// Serde of a float vector as IEEE-754 bit patterns (any value round-trips, NaN and infinities
+/// included): raw objective vectors in checkpoints and refinement states.
+pub mod bits {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        v.iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<u64>>()
+            .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        Ok(Vec::<u64>::deserialize(d)?
+            .into_iter()
+            .map(f64::from_bits)
+            .collect())
+    }
+}
+
+pub use run::{Asks, Boundary, IslandState, Plan, RawEntry, Run, RunError, RunState, StageStart};

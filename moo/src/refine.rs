@@ -219,31 +219,12 @@ pub fn deb_cmp(a: &Score, b: &Score) -> Ordering {
     })
 }
 
-/// Serde of a float vector as IEEE-754 bit patterns (any value round-trips).
-mod bits {
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
-        v.iter()
-            .map(|x| x.to_bits())
-            .collect::<Vec<u64>>()
-            .serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-        Ok(Vec::<u64>::deserialize(d)?
-            .into_iter()
-            .map(f64::from_bits)
-            .collect())
-    }
-}
-
 /// An evaluated point: decision vector, raw objective vector and the problem's own
 /// feasibility flag.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Point {
     pub x: Vec<f64>,
-    #[serde(with = "bits")]
+    #[serde(with = "crate::bits")]
     pub raw: Vec<f64>,
     pub feasible: bool,
 }

@@ -13,19 +13,20 @@
 //! 3. the migration barrier, if due ([`Migrator::due`]).
 //!
 //! It then returns a [`Boundary`]: what happened, for the driver's events, metrics and
-//! checkpoints. Between boundaries the driver may stop (budget, wall time, cancel), checkpoint
-//! ([`Run::islands`], [`Run::migrator`], [`Run::stage`], [`Run::completed`]) and later resume
-//! ([`Run::resume`]). Within a generation a round asks every island still behind the target
+//! checkpoints. Between boundaries the driver may stop (budget, wall time, cancel), take the
+//! run's [`Run::state`] (a [`RunState`]: serde, floats and raw vectors bit-exact) and later
+//! continue bit for bit from it ([`Run::restore`]). Within a generation a round asks every island still behind the target
 //! generation; an island asks again only after its own tell, so what an island computes never
 //! depends on the other islands' batches or on the evaluation order. No I/O, no clock, no
 //! randomness beyond the islands' and the migrator's seeded generators.
 
-use crate::algo::{AlgoError, Individual};
+use crate::algo::{self, AlgoError, Algorithm, Individual};
 use crate::archipelago::{
-    apply_shrink, build_islands, islands_front, migrate_islands, stage_at, switch_stage, tell_raw,
-    ArchConfig, IslandPlan, IslandRun, MigrationRecord, Migrator, ShrinkRecord, Shrunk, Stage,
-    FAILED_RAW_VALUE,
+    apply_shrink, build_islands, islands_front, key, migrate_islands, stage_at, switch_stage,
+    tell_raw, ArchConfig, IslandPlan, IslandRun, MigrationRecord, Migrator, MigratorState,
+    ShrinkRecord, Shrunk, Stage, FAILED_RAW_VALUE,
 };
+use serde::{Deserialize, Serialize};
 
 /// Everything a run needs: islands, bounds, stages, archipelago, seed and length.
 #[derive(Debug, Clone)]
@@ -85,6 +86,60 @@ pub struct Boundary {
     pub stage_start: Option<StageStart>,
     /// The migrations of its barrier, in order (empty without one).
     pub migrations: Vec<MigrationRecord>,
+}
+
+/// One raw evaluation an island keeps: decision vector, raw objective vector as IEEE-754 bits
+/// (any value round-trips), the problem's feasibility flag.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RawEntry {
+    pub x: Vec<f64>,
+    pub raw_bits: Vec<u64>,
+    pub feasible: bool,
+}
+
+/// One island at a boundary: the algorithm's full state ([`Algorithm::state`]) and the raw
+/// evaluations of its population and archive, sorted by the decision vector's bits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IslandState {
+    pub algorithm: serde_json::Value,
+    pub raw: Vec<RawEntry>,
+}
+
+impl IslandState {
+    pub fn of(isl: &IslandRun) -> Self {
+        let mut raw: Vec<RawEntry> = isl
+            .raw
+            .iter()
+            .map(|(k, (r, feasible))| RawEntry {
+                x: k.iter().map(|b| f64::from_bits(*b)).collect(),
+                raw_bits: r.iter().map(|v| v.to_bits()).collect(),
+                feasible: *feasible,
+            })
+            .collect();
+        // Deterministic contents (the map's order is not).
+        raw.sort_by(|a, b| {
+            let ka: Vec<u64> = a.x.iter().map(|v| v.to_bits()).collect();
+            let kb: Vec<u64> = b.x.iter().map(|v| v.to_bits()).collect();
+            ka.cmp(&kb)
+        });
+        Self {
+            algorithm: isl.algo.state(),
+            raw,
+        }
+    }
+}
+
+/// A [`Run`] at the boundary after generation `generation`, everything it needs to continue bit
+/// for bit ([`Run::state`], [`Run::restore`]); the plan is not part of it (it follows from the
+/// job spec).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunState {
+    /// Completed generations.
+    pub generation: u64,
+    /// The stage in force.
+    pub stage: usize,
+    pub islands: Vec<IslandState>,
+    pub migrator: MigratorState,
 }
 
 /// Why a run could not go on.
@@ -168,6 +223,77 @@ impl Run {
             pending_shrink: None,
             evaluations: 0,
         }
+    }
+
+    /// The run's state at the boundary it is at, for a checkpoint; refused (a protocol error)
+    /// before the initial populations are told or while a round is out.
+    pub fn state(&self) -> Result<RunState, RunError> {
+        if self.phase != Phase::Idle {
+            return Err(RunError::Protocol(
+                "state: the run is not at a generation boundary (a round is out, or the initial populations were not told)".into(),
+            ));
+        }
+        Ok(RunState {
+            generation: self.completed,
+            stage: self.stage,
+            islands: self.islands.iter().map(IslandState::of).collect(),
+            migrator: self.migrator.state(),
+        })
+    }
+
+    /// The run of `plan` continued from `state` ([`Run::state`] of a run of the same plan): each
+    /// island's algorithm restored under its plan, the migrator with the policy of the state's
+    /// stage. Checks the island count, the stage and each island's objectives and dimension;
+    /// the error names what does not match.
+    pub fn restore(plan: Plan, state: RunState) -> Result<Self, String> {
+        if state.islands.len() != plan.islands.len() {
+            return Err(format!(
+                "{} islands, the spec has {}",
+                state.islands.len(),
+                plan.islands.len()
+            ));
+        }
+        if state.stage >= plan.stages.len() {
+            return Err(format!(
+                "stage {} of a spec with {} stages",
+                state.stage,
+                plan.stages.len()
+            ));
+        }
+        let n_obj = plan.stages[state.stage].exprs.len();
+        let dim = plan.bounds.dim();
+        let mut islands = Vec::with_capacity(state.islands.len());
+        for (i, (st, isl)) in state.islands.iter().zip(&plan.islands).enumerate() {
+            let a: Box<dyn Algorithm> = algo::restore(&isl.algorithm, &st.algorithm)
+                .map_err(|e| format!("island {i}: {e}"))?;
+            if a.n_obj() != n_obj || a.bounds().dim() != dim {
+                return Err(format!(
+                    "island {i}: {} objectives in dimension {}, expected {n_obj} in {dim}",
+                    a.n_obj(),
+                    a.bounds().dim(),
+                ));
+            }
+            let mut run = IslandRun::new(a);
+            for e in &st.raw {
+                run.raw.insert(
+                    key(&e.x),
+                    (
+                        e.raw_bits.iter().map(|b| f64::from_bits(*b)).collect(),
+                        e.feasible,
+                    ),
+                );
+            }
+            islands.push(run);
+        }
+        let mut migrator = Migrator::new(plan.archipelago.clone(), plan.seed);
+        migrator.restore_state(state.migrator, &plan.stages, state.stage)?;
+        Ok(Self::resume(
+            plan,
+            islands,
+            migrator,
+            state.stage,
+            state.generation,
+        ))
     }
 
     pub fn plan(&self) -> &Plan {
@@ -316,6 +442,7 @@ impl Run {
                     &self.plan.bounds,
                     previous,
                     st,
+                    t,
                 )
                 .map_err(RunError::Boundary)?;
                 if shrunk.is_some() {

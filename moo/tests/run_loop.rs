@@ -181,3 +181,74 @@ fn boundaries_come_in_order_with_the_stage_start_and_the_barriers() {
     assert_eq!(reference.shrinks.len(), 1);
     assert_eq!(run.evaluations(), reference.evaluations);
 }
+
+/// `Run::state` is refused while a round is out (and before the initial populations are told);
+/// at each boundary of a 5-generation run (before the shrink stage, at it, after it) the state,
+/// written as JSON bytes and read back, restores a run that continues with the same bits as the
+/// uninterrupted one (populations, objectives, migrations, shrinks), and a state that does not
+/// fit the plan (another island count) is refused with a message naming it.
+#[test]
+fn state_and_restore_continue_bit_for_bit() {
+    let drive = |mut run: Run| {
+        let mut migrations = Vec::new();
+        let mut shrinks = Vec::new();
+        while let Some(asks) = run.ask() {
+            let out = evaluate(&asks.vectors().cloned().collect::<Vec<_>>());
+            if let Some(b) = run.tell(asks, out).unwrap() {
+                if let Some(sh) = b.stage_start.and_then(|s| s.shrunk) {
+                    shrinks.push(sh.record);
+                }
+                migrations.extend(b.migrations);
+            }
+        }
+        (bits(run.islands()), migrations, shrinks, run.stage())
+    };
+    let clean = drive(Run::new(plan(5)).unwrap());
+    assert_eq!(clean.2.len(), 1, "one shrink");
+    assert_eq!(
+        clean.2[0].generation, 3,
+        "the stage starts after generation 3"
+    );
+
+    let fresh = Run::new(plan(5)).unwrap();
+    let e = fresh.state().unwrap_err();
+    assert!(
+        matches!(&e, RunError::Protocol(m) if m.contains("not at a generation boundary")),
+        "{e}"
+    );
+    for at in [1u64, 3, 4] {
+        let mut run = Run::new(plan(5)).unwrap();
+        let mut migrations = Vec::new();
+        let mut shrinks = Vec::new();
+        while !run.started() || run.completed() < at {
+            let asks = run.ask().unwrap();
+            assert!(run.state().is_err(), "a round is out");
+            let out = evaluate(&asks.vectors().cloned().collect::<Vec<_>>());
+            if let Some(b) = run.tell(asks, out).unwrap() {
+                if let Some(sh) = b.stage_start.and_then(|s| s.shrunk) {
+                    shrinks.push(sh.record);
+                }
+                migrations.extend(b.migrations);
+            }
+        }
+        let bytes = serde_json::to_vec(&run.state().unwrap()).unwrap();
+        drop(run);
+        let state: ascent_moo::RunState = serde_json::from_slice(&bytes).unwrap();
+        assert_eq!(state.generation, at);
+        let resumed = Run::restore(plan(5), state.clone()).unwrap();
+        assert_eq!((resumed.completed(), resumed.started()), (at, true));
+        let (b, m, s, stage) = drive(resumed);
+        migrations.extend(m);
+        shrinks.extend(s);
+        assert_eq!(b, clean.0, "populations, resumed at {at}");
+        assert_eq!(migrations, clean.1, "migrations, resumed at {at}");
+        assert_eq!(shrinks, clean.2, "shrinks, resumed at {at}");
+        assert_eq!(stage, clean.3);
+
+        let mut one = plan(5);
+        one.islands.truncate(1);
+        one.archipelago.n_islands = 1;
+        let e = Run::restore(one, state).err().expect("refused");
+        assert!(e.contains("2 islands, the spec has 1"), "{e}");
+    }
+}

@@ -6,6 +6,7 @@
 
 use crate::plan::{run_key, PlannedJob};
 use anyhow::{Context, Result};
+use ascent_coordinator::archipelago::ShrinkRecord;
 use ascent_coordinator::rundir::state_name;
 use ascent_coordinator::spec::{self, JobSpec};
 use ascent_proto::pb;
@@ -78,19 +79,59 @@ pub struct StoredIndividual {
     pub x: Vec<f64>,
 }
 
-/// A bounds shrink of a stored run (`JobResult.shrinks`, thesis approach 4): the centre the
-/// stage started from, with its [`KEPT_RAW`] components (named by [`StoredRun::raw_names`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StoredShrink {
-    pub stage: u32,
-    pub generation: u32,
-    pub island: u32,
-    pub feasible: bool,
-    #[serde(with = "nanvec")]
-    pub raw: Vec<f64>,
-    pub x: Vec<f64>,
-    pub lower: Vec<f64>,
-    pub upper: Vec<f64>,
+/// The stored-run form of the bounds shrinks (`JobResult.shrinks`, thesis approach 4): each
+/// [`ShrinkRecord`] with its [`KEPT_RAW`] components (named by [`StoredRun::raw_names`]) as
+/// decimals, non-finite ones as `null`, in the field order of the stored files. The record type
+/// is the archipelago's own; only its encoding here is the store's.
+mod stored_shrinks {
+    use super::nanvec;
+    use ascent_coordinator::archipelago::ShrinkRecord;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    struct Form {
+        stage: u32,
+        generation: u32,
+        island: u32,
+        feasible: bool,
+        #[serde(with = "nanvec")]
+        raw: Vec<f64>,
+        x: Vec<f64>,
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+    }
+
+    pub fn serialize<S: Serializer>(v: &[ShrinkRecord], s: S) -> Result<S::Ok, S::Error> {
+        v.iter()
+            .map(|r| Form {
+                stage: r.stage as u32,
+                generation: r.generation as u32,
+                island: r.island as u32,
+                feasible: r.feasible,
+                raw: r.raw.clone(),
+                x: r.x.clone(),
+                lower: r.lower.clone(),
+                upper: r.upper.clone(),
+            })
+            .collect::<Vec<_>>()
+            .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<ShrinkRecord>, D::Error> {
+        Ok(Vec::<Form>::deserialize(d)?
+            .into_iter()
+            .map(|f| ShrinkRecord {
+                stage: f.stage as usize,
+                generation: u64::from(f.generation),
+                island: f.island as usize,
+                x: f.x,
+                raw: f.raw,
+                feasible: f.feasible,
+                lower: f.lower,
+                upper: f.upper,
+            })
+            .collect())
+    }
 }
 
 fn fitness_v1() -> u32 {
@@ -188,8 +229,13 @@ pub struct StoredRun {
     pub shared_from: Option<String>,
     /// The job's bounds shrinks (none for a job without a shrinking stage, and for runs stored
     /// before results carried them).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub shrinks: Vec<StoredShrink>,
+    /// Each record's `raw` holds the [`KEPT_RAW`] components, named by [`StoredRun::raw_names`].
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        with = "stored_shrinks"
+    )]
+    pub shrinks: Vec<ShrinkRecord>,
     /// The coordinator's verification of the best and competitive individuals (none for runs
     /// stored before results carried it).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -347,10 +393,10 @@ impl StoredRun {
         let shrinks = r
             .shrinks
             .iter()
-            .map(|h| StoredShrink {
-                stage: h.stage,
-                generation: h.generation,
-                island: h.island,
+            .map(|h| ShrinkRecord {
+                stage: h.stage as usize,
+                generation: u64::from(h.generation),
+                island: h.island as usize,
                 feasible: h.feasible,
                 raw: kept(&h.raw),
                 x: h.x.clone(),

@@ -5,7 +5,8 @@
 
 use crate::catalogue::Case;
 use crate::report::common::{fval, num, thesis_value, RunView, Views};
-use crate::store::{StoredRun, StoredShrink};
+use crate::store::StoredRun;
+use ascent_coordinator::archipelago::ShrinkRecord;
 use std::fmt::Write as _;
 
 /// The shrinking stage of a run's spec: (stage index, C, mode as written), the first one.
@@ -26,7 +27,7 @@ fn shrink_stage(run: &StoredRun) -> Option<(usize, f64, String)> {
 }
 
 /// A kept raw component of a shrink centre (NaN when absent).
-fn centre_raw(run: &StoredRun, c: &StoredShrink, name: &str) -> f64 {
+fn centre_raw(run: &StoredRun, c: &ShrinkRecord, name: &str) -> f64 {
     run.raw_index(name)
         .and_then(|i| c.raw.get(i).copied())
         .unwrap_or(f64::NAN)
