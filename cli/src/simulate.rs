@@ -64,6 +64,12 @@ pub struct SimulateArgs {
     /// the elevons trim it. E.g. re-fly a stored result that flew untrimmed.
     #[arg(long = "trim-limiter", value_name = "DEG")]
     pub trim_limiter: Option<f64>,
+    /// Judge trim with the slew tolerance DEG (the job key `trim_slew_tolerance = {
+    /// attitude_deg = DEG }`, in (0, 1]): an untrimmed interval whose residual moment turns the
+    /// vehicle by at most DEG of pitch attitude is a tolerated elevon slew, not untrimmed
+    /// flight (p_trim and feasible ignore it; untrimmed_time_s still shows it).
+    #[arg(long = "trim-slew-tolerance", value_name = "DEG")]
+    pub trim_slew_tolerance: Option<f64>,
     /// How a continuous-mode flight is integrated: `rk4` (fixed steps of --dt) or `adaptive`
     /// (Dormand-Prince 5(4) with error control and dense output; needs --guidance-mode
     /// continuous).
@@ -231,6 +237,14 @@ fn apply_steps(cfg: &mut AscentConfig, a: &SimulateArgs) -> Result<()> {
         cfg.trim_limiter =
             Some(ascent_shared::guidance::closed_loop::TrimLimiter { reserve_deg: r });
     }
+    if let Some(d) = a.trim_slew_tolerance {
+        // Range checked with the problem ("trim_slew_tolerance.attitude_deg"); named here too.
+        if !(d.is_finite() && d > 0.0 && d <= 1.0) {
+            bail!("--trim-slew-tolerance must be a pitch attitude in (0, 1] deg, got {d}");
+        }
+        cfg.trim_slew_tolerance =
+            Some(ascent_shared::ascent::TrimSlewTolerance { attitude_deg: d });
+    }
     if let Some(i) = &a.integrator {
         cfg.propagation.integrator = ascent_shared::propagation::Integrator::parse(i)
             .map_err(|e| anyhow!("--integrator: {e}"))?;
@@ -390,6 +404,27 @@ pub(crate) fn summary_json(
             .fold(f64::NEG_INFINITY, f64::max)
     };
     let gamma_max_deg = max_of(|s| s.gamma_rad).to_degrees();
+    // The untrimmed intervals, each with the pitch attitude its residual moment turns the
+    // vehicle by (what the trim slew tolerance judges; reported with or without one).
+    let intervals = ascent_shared::objectives::untrimmed_intervals(
+        samples
+            .iter()
+            .map(|s| ascent_shared::ascent::track_point(s)),
+    );
+    let slew_tol_deg = problem.config().trim_slew_tolerance.map(|t| t.attitude_deg);
+    let untrimmed_intervals: Vec<serde_json::Value> = intervals
+        .iter()
+        .map(|iv| {
+            let deg = iv.attitude.to_degrees();
+            serde_json::json!({
+                "start_s": iv.start_s - t0,
+                "end_s": iv.end_s - t0,
+                "max_residual_moment_nm": iv.max_nm,
+                "attitude_deg": deg,
+                "tolerated": slew_tol_deg.is_some_and(|t| iv.attitude <= t.to_radians()),
+            })
+        })
+        .collect();
     let alt_max = max_of(|s| s.alt_m);
     let payload_applies = matches!(problem.phase(), Phase::PullUp | Phase::Mission);
     let mut objectives = serde_json::Map::new();
@@ -453,6 +488,8 @@ pub(crate) fn summary_json(
         "guidance_dt_s": problem.config().propagation.guidance_dt_s,
         "guidance_mode": problem.config().propagation.guidance_mode.name(),
         "trim_limiter_reserve_deg": problem.config().trim_limiter.map(|l| l.reserve_deg),
+        "trim_slew_tolerance_deg": slew_tol_deg,
+        "untrimmed_intervals": untrimmed_intervals,
         "integration_dt_s": problem.config().propagation.integration_dt_s,
         "objectives": objectives,
         "composed_objectives": composed,

@@ -223,6 +223,14 @@ impl Default for PropagationSettings {
     }
 }
 
+/// The trim slew tolerance of [`AscentConfig::trim_slew_tolerance`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrimSlewTolerance {
+    /// Largest pitch attitude an untrimmed interval may turn the vehicle by, deg (0, 1].
+    pub attitude_deg: f64,
+}
+
 /// Tolerances on the target state that `feasible` requires (fitness version 2). Absent = the
 /// phase's default: take-off |h_f - 350 m| <= 17.5 m (5 %) and |gamma_f - 25 deg| <= 1 deg
 /// (the velocity is the stop condition); acceleration |h_f - 48 km| <= 1,000 m (the velocity
@@ -381,6 +389,14 @@ pub struct AscentConfig {
     /// measured, by p_trim and `feasible`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trim_limiter: Option<TrimLimiter>,
+    /// The trim slew tolerance (`trim_slew_tolerance = { attitude_deg = 0.1 }`,
+    /// [`TrimSlewTolerance`]): an untrimmed interval whose residual moment turns the vehicle by
+    /// at most `attitude_deg` (from rest, on the pitch inertia of the current mass) counts as a
+    /// slew of the rate-limited elevon between trim roots, not as untrimmed flight: it adds
+    /// nothing to p_trim and does not make the flight infeasible (its time still shows in
+    /// `t_untrimmed_s`). Absent: every untrimmed interval counts (zero moment at every step).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trim_slew_tolerance: Option<TrimSlewTolerance>,
     /// Objective expressions (see [`crate::objectives::RAW_NAMES`]). Absent = phase default
     /// (Tables 7.12, 7.14, 7.16).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -431,6 +447,7 @@ impl Default for AscentConfig {
             mission: None,
             law_limits: None,
             trim_limiter: None,
+            trim_slew_tolerance: None,
             take_off: None,
             acceleration: None,
             pull_up: None,
@@ -582,6 +599,7 @@ fn spec_for(phase: Phase, target: TargetState, limits: ConstraintLimits) -> Obje
         no_flight_e_hat: 0.1,
         no_flight_k: 1000.0,
         apex_floor_m: None,
+        trim_slew_attitude_rad: None,
     }
 }
 
@@ -1330,6 +1348,15 @@ impl AscentProblem {
             if !(v.is_finite() && v > 0.0) {
                 return Err(AscentError::Invalid(format!("{k} = {v} must be positive")));
             }
+        }
+        if let Some(t) = c.trim_slew_tolerance {
+            if !(t.attitude_deg.is_finite() && t.attitude_deg > 0.0 && t.attitude_deg <= 1.0) {
+                return Err(AscentError::Invalid(format!(
+                    "trim_slew_tolerance.attitude_deg = {} must be in (0, 1] deg",
+                    t.attitude_deg
+                )));
+            }
+            spec.trim_slew_attitude_rad = Some(t.attitude_deg.to_radians());
         }
         if let Some(l) = c.trim_limiter {
             if !(l.reserve_deg.is_finite() && (0.0..ELEVON_MAX_DEG).contains(&l.reserve_deg)) {

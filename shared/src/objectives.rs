@@ -15,6 +15,7 @@ use crate::env::constants::{
     G0_M_S2, M0_TAKEOFF_KG, MU_M3_S2, M_DRY_KG, OMEGA_E_RAD_S, ROCKET_ISP_S, R_E_M,
 };
 use crate::env::relative_circular_speed_m_s;
+use crate::vehicle::mass::iyy_kg_m2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -165,6 +166,85 @@ pub struct ObjectiveSpec {
     /// final altitude's shortfall below this floor, max(0, floor - h_f) / floor, instead of
     /// Eq 7.2's |h_obj - h_f| / h_obj. None: Eq 7.2.
     pub apex_floor_m: Option<f64>,
+    /// The trim slew tolerance (`trim_slew_tolerance = { attitude_deg = 0.1 }`), rad: an
+    /// untrimmed interval whose residual moment, acting on the pitch inertia from rest, turns
+    /// the vehicle by at most this ([`slew_attitude_rad`]) is a tolerated slew of the elevon
+    /// between trim roots and adds nothing to `p_trim`. None: every untrimmed interval counts
+    /// (the thesis's zero moment at every step).
+    pub trim_slew_attitude_rad: Option<f64>,
+}
+
+/// Pitch attitude a residual moment turns the vehicle by over one untrimmed interval, rad: the
+/// double time integral of |M_res| / I_yy(m) from rest (pitch rate 0 at the interval's start),
+/// by the trapezoid rule over the recorded points. |M_res| makes it an upper bound whatever the
+/// moment's sign; the attitude loop is assumed to hold the attitude while the vehicle is trimmed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SlewInterval {
+    /// Start and end of the interval (the trimmed points around it), s.
+    pub start_s: f64,
+    pub end_s: f64,
+    /// Pitch rate (rad/s) and attitude (rad) accumulated since the interval began.
+    pub rate: f64,
+    pub attitude: f64,
+    /// The interval's largest |M_res| (N m) and its integral of |M_res| dt (N m s).
+    pub max_nm: f64,
+    pub integral_nm_s: f64,
+}
+
+impl SlewInterval {
+    /// Adds the segment from `a` to `p` (dt = p.t - a.t > 0, an end above
+    /// [`TRIM_TOLERANCE_NM`]).
+    fn add(&mut self, a: &TrackPoint, p: &TrackPoint, dt: f64) {
+        let (a_res, m_res) = (a.residual_moment_nm.abs(), p.residual_moment_nm.abs());
+        let acc_a = a_res / iyy_kg_m2(a.mass_kg);
+        let acc_p = m_res / iyy_kg_m2(p.mass_kg);
+        let rate = self.rate + 0.5 * (acc_a + acc_p) * dt;
+        self.attitude += 0.5 * (self.rate + rate) * dt;
+        self.rate = rate;
+        self.max_nm = self.max_nm.max(a_res).max(m_res);
+        self.integral_nm_s += 0.5 * (a_res + m_res) * dt;
+        self.end_s = p.t_s;
+    }
+}
+
+/// The untrimmed intervals of a trajectory (runs of segments with an end above
+/// [`TRIM_TOLERANCE_NM`]), each with the pitch attitude its residual moment turns the vehicle
+/// by from rest ([`SlewInterval::attitude`]), in time order: what the trim slew tolerance
+/// judges. Non-finite points are skipped, as by the objectives.
+pub fn untrimmed_intervals<I>(points: I) -> Vec<SlewInterval>
+where
+    I: IntoIterator<Item = TrackPoint>,
+{
+    let mut out = Vec::new();
+    let mut open: Option<SlewInterval> = None;
+    let mut prev: Option<TrackPoint> = None;
+    for p in points.into_iter().filter(TrackPoint::is_finite) {
+        if let Some(a) = prev {
+            let dt = p.t_s - a.t_s;
+            if dt > 0.0 {
+                let a_res = a.residual_moment_nm.abs();
+                let m_res = p.residual_moment_nm.abs();
+                if !(a_res <= TRIM_TOLERANCE_NM && m_res <= TRIM_TOLERANCE_NM) {
+                    open.get_or_insert(SlewInterval {
+                        start_s: a.t_s,
+                        ..SlewInterval::default()
+                    })
+                    .add(&a, &p, dt);
+                } else if let Some(iv) = open.take() {
+                    out.push(iv);
+                }
+            }
+        }
+        prev = Some(p);
+    }
+    out.extend(open);
+    out
+}
+
+/// [`SlewInterval::attitude`] of a constant residual moment `m_nm` held for `t_s` on the
+/// inertia `iyy_kg_m2`: M t^2 / (2 I), rad.
+pub fn slew_attitude_rad(m_nm: f64, t_s: f64, iyy_kg_m2: f64) -> f64 {
+    0.5 * m_nm.abs() * t_s * t_s / iyy_kg_m2
 }
 
 impl ObjectiveSpec {
@@ -183,6 +263,7 @@ impl ObjectiveSpec {
             no_flight_e_hat: 0.1,
             no_flight_k: 1000.0,
             apex_floor_m: None,
+            trim_slew_attitude_rad: None,
         }
     }
 
@@ -593,6 +674,14 @@ pub struct TrackAccumulator<'a> {
     /// with an end above [`TRIM_TOLERANCE_NM`].
     mtrim: f64,
     itrim: f64,
+    /// With a trim slew tolerance: the untrimmed interval in progress, the largest |M_res| and
+    /// the |M_res| integral of the intervals not tolerated (what `p_trim` then measures), and
+    /// the tolerated intervals (count, largest attitude).
+    slew: Option<SlewInterval>,
+    mtrim_counted: f64,
+    itrim_counted: f64,
+    slews_tolerated: u32,
+    slew_max_attitude_rad: f64,
 }
 
 impl<'a> TrackAccumulator<'a> {
@@ -618,6 +707,25 @@ impl<'a> TrackAccumulator<'a> {
             tna: 0.0,
             mtrim: 0.0,
             itrim: 0.0,
+            slew: None,
+            mtrim_counted: 0.0,
+            itrim_counted: 0.0,
+            slews_tolerated: 0,
+            slew_max_attitude_rad: 0.0,
+        }
+    }
+
+    /// Ends the untrimmed interval in progress (with a trim slew tolerance): tolerated if it
+    /// turned the vehicle by at most the tolerance, otherwise counted in `p_trim`.
+    fn close_slew(&mut self, tol_rad: f64) {
+        if let Some(iv) = self.slew.take() {
+            if iv.attitude <= tol_rad {
+                self.slews_tolerated += 1;
+                self.slew_max_attitude_rad = self.slew_max_attitude_rad.max(iv.attitude);
+            } else {
+                self.mtrim_counted = self.mtrim_counted.max(iv.max_nm);
+                self.itrim_counted += iv.integral_nm_s;
+            }
         }
     }
 
@@ -661,6 +769,16 @@ impl<'a> TrackAccumulator<'a> {
                     let a_res = a.residual_moment_nm.abs();
                     if !(a_res <= TRIM_TOLERANCE_NM && m_res <= TRIM_TOLERANCE_NM) {
                         self.itrim += 0.5 * (a_res + m_res) * dt;
+                        if self.spec.trim_slew_attitude_rad.is_some() {
+                            self.slew
+                                .get_or_insert(SlewInterval {
+                                    start_s: a.t_s,
+                                    ..SlewInterval::default()
+                                })
+                                .add(&a, &p, dt);
+                        }
+                    } else if let Some(tol) = self.spec.trim_slew_attitude_rad {
+                        self.close_slew(tol);
                     }
                     // Eq 5.36 with |gamma| (the printed integrand is negative), and Eq 5.37:
                     // integral of max(gamma_dot, 0) dt = sum of the rises of gamma.
@@ -713,7 +831,15 @@ impl<'a> TrackAccumulator<'a> {
         let p_qdot = constraint_penalty(mqd, iqd, lim.qdot_max_w_m2, t_f);
         let p_na = constraint_penalty(mna, ina, lim.n_a_max_g, t_f);
         let p_nf = no_flight_penalty(e_hat_f, spec.no_flight_e_hat, spec.no_flight_k);
-        let p_trim = trim_penalty(self.mtrim, self.itrim, t_f);
+        let p_trim = match spec.trim_slew_attitude_rad {
+            None => trim_penalty(self.mtrim, self.itrim, t_f),
+            Some(tol) => {
+                // The interval still open at the end is judged as if it ended there.
+                let mut acc = self.clone();
+                acc.close_slew(tol);
+                trim_penalty(acc.mtrim_counted, acc.itrim_counted, t_f)
+            }
+        };
         let rate = if spec.gamma_rate_penalty {
             gamma_rate_pos
         } else {
@@ -1459,5 +1585,88 @@ mod tests {
         let r = evaluate_track(barely, &spec, TrackExtras::default());
         assert!(r.p_trim > 0.0 && r.p_trim < 1e-5);
         assert!(!r.constraints_satisfied());
+    }
+
+    /// The trim slew tolerance by hand. Residual moments every 0.1 s at 122,000 kg (I_yy =
+    /// -1.69e6 + 219.74 m - 8.03e-4 m^2 = 13,166,428 kg m^2, mass_properties.json): a slew of
+    /// 0.044 MN m from t = 0.1 to 0.4 s (0 at 0 and 0.5 s) and a saturation of 0.3 MN m from
+    /// 10.1 to 12.0 s (0 at 10.0 and 12.1 s), flight to 20 s. The trapezoid double integral of
+    /// the slew is 0.1 s^2 x M / I = 3.3418e-4 rad = 0.01915 deg, of the saturation about
+    /// 2.6 deg. With a 0.1 deg tolerance only the saturation counts: p_trim = 0.3 + (0.3 MN m x
+    /// 2 s) / (20 s x 1 MN m) = 0.33; without one (or at 0.01 deg) both count: 0.3 + (0.6 +
+    /// 0.0176) / 20 = 0.33088. The slew alone is free at 0.1 deg (constraints hold) and not at
+    /// 0.01 deg; a slew still open when the flight ends is judged the same way. Exact to
+    /// rounding (1e-12); the attitude formula against M t^2 / (2 I).
+    #[test]
+    fn val_trim_slew_tolerance_hand_calculation() {
+        let iyy = crate::vehicle::mass::iyy_kg_m2(122_000.0);
+        assert!(close(iyy, 13_166_428.0, 1e-12), "{iyy}");
+        let mk = |k: usize, m: f64| TrackPoint {
+            residual_moment_nm: m,
+            ..pt(
+                k as f64 * 0.1,
+                30_000.0,
+                1_000.0,
+                5.0,
+                1e4,
+                1e5,
+                0.5,
+                122_000.0,
+            )
+        };
+        let track = |slew: bool, sat: bool, end: usize| -> Vec<TrackPoint> {
+            (0..=end)
+                .map(|k| {
+                    let m = if slew && (1..=4).contains(&k) {
+                        0.044e6
+                    } else if sat && (101..=120).contains(&k) {
+                        -0.3e6
+                    } else {
+                        0.0
+                    };
+                    mk(k, m)
+                })
+                .collect()
+        };
+        let with = |deg: Option<f64>| {
+            let mut s = ObjectiveSpec::acceleration();
+            s.trim_slew_attitude_rad = deg.map(f64::to_radians);
+            s
+        };
+        let p = |pts: Vec<TrackPoint>, deg: Option<f64>| {
+            evaluate_track(pts, &with(deg), TrackExtras::default())
+        };
+        let both = track(true, true, 200);
+        assert!(close(p(both.clone(), Some(0.1)).p_trim, 0.33, 1e-12));
+        let strict = 0.3 + (0.6e6 + 0.0176e6) / 20.0e6;
+        assert!(close(p(both.clone(), None).p_trim, strict, 1e-12));
+        assert!(close(p(both.clone(), Some(0.01)).p_trim, strict, 1e-12));
+        // The raw report keeps the slew: the largest residual is the saturation's either way.
+        assert!(close(p(both, Some(0.1)).max_m_res_nm, 0.3e6, 1e-12));
+        let slew = track(true, false, 200);
+        let r = p(slew.clone(), Some(0.1));
+        assert_eq!(r.p_trim, 0.0);
+        assert!(r.constraints_satisfied());
+        assert!(p(slew.clone(), Some(0.01)).p_trim > 0.0);
+        assert!(p(slew, None).p_trim > 0.0);
+        // Ending inside the slew (t = 0.3 s): judged at the end, tolerated at 0.1 deg.
+        assert_eq!(p(track(true, false, 3), Some(0.1)).p_trim, 0.0);
+        assert!(p(track(true, false, 3), None).p_trim > 0.0);
+        // The double integral's value: 0.1 s^2 x M / I by the trapezoid rule, against the
+        // closed form of a constant moment held 0.4 s, M t^2 / (2 I) = 0.08 s^2 x M / I.
+        let att = 0.1 * 0.044e6 / iyy;
+        assert!(att.to_degrees() > 0.0191 && att.to_degrees() < 0.0192);
+        let ivs = untrimmed_intervals(track(true, true, 200));
+        assert_eq!(ivs.len(), 2);
+        assert!(close(ivs[0].attitude, att, 1e-12), "{}", ivs[0].attitude);
+        assert!(close(ivs[0].start_s, 0.0, 1e-12) && close(ivs[0].end_s, 0.5, 1e-12));
+        assert!(close(ivs[0].integral_nm_s, 0.0176e6, 1e-12));
+        assert!(close(ivs[1].max_nm, 0.3e6, 1e-12));
+        assert!(ivs[1].attitude.to_degrees() > 2.0 && ivs[1].attitude.to_degrees() < 3.0);
+        assert!(close(
+            slew_attitude_rad(0.044e6, 0.4, iyy),
+            0.08 * 0.044e6 / iyy,
+            1e-12
+        ));
     }
 }

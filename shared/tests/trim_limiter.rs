@@ -154,3 +154,23 @@ fn bad_reserve_is_refused_with_the_field_name() {
         assert!(e.contains("trim_limiter.reserve_deg"), "{bad}: {e}");
     }
 }
+
+/// A trim slew tolerance outside (0, 1] deg is refused with the field's name; a valid one is
+/// accepted.
+#[test]
+fn bad_slew_tolerance_is_refused_with_the_field_name() {
+    use ascent_shared::ascent::TrimSlewTolerance;
+    for bad in [0.0, -0.1, 1.5, f64::NAN, f64::INFINITY] {
+        let c = AscentConfig {
+            trim_slew_tolerance: Some(TrimSlewTolerance { attitude_deg: bad }),
+            ..AscentConfig::default()
+        };
+        let e = AscentProblem::new(c).unwrap_err().to_string();
+        assert!(e.contains("trim_slew_tolerance.attitude_deg"), "{bad}: {e}");
+    }
+    let c = AscentConfig {
+        trim_slew_tolerance: Some(TrimSlewTolerance { attitude_deg: 0.1 }),
+        ..AscentConfig::default()
+    };
+    assert!(AscentProblem::new(c).is_ok());
+}

@@ -66,3 +66,29 @@ fn val_heat_rate_model_md() {
     assert!((heat_rate_w_m2(4e-3, 6000.0) / a - 16.0).abs() < 1e-12);
     assert_eq!(heat_rate_w_m2(-1.0, 3000.0), 0.0);
 }
+
+/// The pitch inertia is the file's `inertia.Iyy` quadratic (same coefficients), clamped like
+/// x_cg; it falls as fuel burns (1.33e7 kg m^2 at the gross mass, 9.0e6 at the empty mass,
+/// evaluated from the file's terms to 1e-12 relative).
+#[test]
+fn val_mass_iyy_is_the_files_quadratic() {
+    use ascent_shared::vehicle::mass::{iyy_kg_m2, IYY_POLY};
+    let v: serde_json::Value = serde_json::from_str(MASS_JSON).expect("json");
+    let terms = v["inertia"]["Iyy"]["terms"].as_array().expect("terms");
+    assert_eq!(terms.len(), 3);
+    for t in terms {
+        let p = t["mass"].as_u64().expect("power") as usize;
+        assert_eq!(t["c"].as_f64().expect("c"), IYY_POLY[p]);
+    }
+    for m in [MASS_FIT_EMPTY_KG, 100_000.0, MASS_FIT_GROSS_KG] {
+        let want: f64 = terms
+            .iter()
+            .map(|t| t["c"].as_f64().unwrap() * m.powi(t["mass"].as_u64().unwrap() as i32))
+            .sum();
+        assert!((iyy_kg_m2(m) / want - 1.0).abs() < 1e-12, "{m}");
+    }
+    assert!((iyy_kg_m2(MASS_FIT_GROSS_KG) / 1.33e7 - 1.0).abs() < 0.01);
+    assert!((iyy_kg_m2(MASS_FIT_EMPTY_KG) / 9.0e6 - 1.0).abs() < 0.01);
+    assert_eq!(iyy_kg_m2(58_968.0), iyy_kg_m2(MASS_FIT_EMPTY_KG));
+    assert_eq!(iyy_kg_m2(f64::NAN), iyy_kg_m2(MASS_FIT_GROSS_KG));
+}

@@ -16,6 +16,20 @@ pub const MASS_FIT_GROSS_KG: f64 = 136_077.0;
 /// x_cg quadratic coefficients (power 0, 1, 2) of mass_properties.json.
 pub const X_CG_POLY: [f64; 3] = [7.37, -5.57e-05, 1.65e-10];
 
+/// Pitch moment of inertia I_yy quadratic coefficients (power 0, 1, 2) of mass_properties.json
+/// (`inertia.Iyy`), kg m^2: 9.0e6 at the fit's empty mass, 1.33e7 at its gross mass.
+pub const IYY_POLY: [f64; 3] = [-1.69e6, 219.74, -8.03e-4];
+
+/// Pitch moment of inertia, kg m^2; mass clamped to the fit's range (as [`x_cg_m`]).
+pub fn iyy_kg_m2(mass_kg: f64) -> f64 {
+    let m = if mass_kg.is_nan() {
+        MASS_FIT_GROSS_KG
+    } else {
+        mass_kg.clamp(MASS_FIT_EMPTY_KG, MASS_FIT_GROSS_KG)
+    };
+    IYY_POLY[0] + m * (IYY_POLY[1] + m * IYY_POLY[2])
+}
+
 /// c.g. position aft of the moment reference centre, m; mass clamped to the fit's range.
 pub fn x_cg_m(mass_kg: f64) -> f64 {
     let m = if mass_kg.is_nan() {
