@@ -9,8 +9,8 @@ mod specs;
 
 use ascent_coordinator::algo::Individual;
 use ascent_coordinator::archipelago::{
-    apply_shrink, key, migrate_islands, run_in_process, shrink_centre, shrunk_bounds, switch_stage,
-    tell_raw, IslandRun, Migrator, Run,
+    apply_shrink, key, run_in_process, shrink_centre, shrunk_bounds, switch_stage, tell_raw,
+    IslandRun, Migrator, Run,
 };
 use ascent_coordinator::archipelago::{IslandState, ShrinkRecord};
 use ascent_coordinator::checkpoint::{self, Checkpoint, CheckpointError};
@@ -283,22 +283,23 @@ fn shrink_stage_restarts_every_island_inside_the_box_around_the_centre() {
         );
         assert!(isl.lookup(&cx).is_some(), "island {i}: centre's raw vector");
     }
-    st.stage = 1;
-    // Later generations (with migration) stay inside the box.
-    for g in 5..=8 {
-        for isl in st.islands.iter_mut() {
-            while isl.algo.generation() < g {
-                let xs = isl.algo.ask();
-                assert!(xs.iter().all(|x| inside(&b, x)), "generation {g}");
-                let out = eval(&xs);
-                tell_raw(isl, xs, out, &valid.stages[1].exprs).expect("tell");
-            }
-        }
-        if st.migrator.due(g, 8) {
-            migrate_islands(&mut st.migrator, &mut st.islands, g).expect("migrate");
+    // Later generations (with migration) stay inside the box: the job loop's Run, resumed in
+    // stage 1 at the boundary after generation 4, to the end (generation 8).
+    let islands = std::mem::take(&mut st.islands);
+    let mut run = Run::resume(valid.plan(), islands, st.migrator.clone(), 1, 4);
+    let mut migrations = 0;
+    while let Some(asks) = run.ask() {
+        let g = asks.generation;
+        assert!(asks.vectors().all(|x| inside(&b, x)), "generation {g}");
+        let xs: Vec<Vec<f64>> = asks.vectors().cloned().collect();
+        let out = eval(&xs);
+        if let Some(bd) = run.tell(asks, out).expect("tell") {
+            migrations += bd.migrations.len();
         }
     }
-    for isl in &st.islands {
+    assert_eq!(run.completed(), 8);
+    assert!(migrations > 0, "the barrier at generation 6 migrated");
+    for isl in run.islands() {
         assert!(isl.algo.population().iter().all(|m| inside(&b, &m.x)));
     }
 }
