@@ -247,7 +247,7 @@ pub fn archipelago_edges(
 ) -> Vec<(GraphEdge, u32)> {
     let topology: Vec<(usize, usize)> = spec
         .cloned()
-        .and_then(|s| ascent_coordinator::spec::JobSpec::try_from(s).ok())
+        .and_then(|s| ascent_spec::JobSpec::try_from(s).ok())
         .map(|s| {
             ascent_moo::archipelago::topology_edges(
                 s.archipelago.topology,
@@ -823,7 +823,7 @@ mod tests {
             "[archipelago]\ntopology = \"ring\"\n[archipelago.migration]\ninterval = 2\nmigrants = 1",
             5,
         );
-        let mut s = pb::JobSpec::from(&ascent_coordinator::spec::from_toml(&toml).unwrap());
+        let mut s = pb::JobSpec::from(&ascent_spec::from_toml(&toml).unwrap());
         s.archipelago.as_mut().unwrap().topology = topology as i32;
         s
     }

@@ -5,7 +5,7 @@
 //! Must never: panic on a bad file (every error names the field or the variant).
 
 use anyhow::{anyhow, bail, Context, Result};
-use ascent_coordinator::spec::{self, JobSpec};
+use ascent_spec::{self as spec, JobSpec};
 use ascent_thesis::plan::{self, PlannedJob};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

@@ -17,7 +17,7 @@
 use crate::experiment_file::{total_population, Experiment};
 use crate::stats::{holm, mann_whitney, min_two_sided_p, MannWhitney};
 use anyhow::{Context, Result};
-use ascent_coordinator::spec;
+use ascent_spec as spec;
 use ascent_thesis::plan::PlannedJob;
 use ascent_thesis::store::{read_stored, stored_path, StoredRun};
 use std::collections::BTreeMap;

@@ -9,9 +9,9 @@
 
 use crate::figures;
 use anyhow::{anyhow, Context, Result};
-use ascent_coordinator::spec::JobSpec;
 use ascent_proto::pb;
 use ascent_shared::ascent::{AscentProblem, Flight};
+use ascent_spec::JobSpec;
 use std::cmp::Ordering;
 use std::path::{Path, PathBuf};
 

@@ -5,9 +5,9 @@
 use crate::local::{interrupted, LocalCluster};
 use anyhow::{anyhow, bail, Context, Result};
 use ascent_coordinator::rundir::{result_json, state_name, write_result_files};
-use ascent_coordinator::spec::{self, JobSpec};
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
+use ascent_spec::{self as spec, JobSpec};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

@@ -39,7 +39,7 @@ fn every_template_parses_and_validates() {
                 .count()
                 > 5
         );
-        let spec = ascent_coordinator::spec::from_toml(&text)
+        let spec = ascent_spec::from_toml(&text)
             .unwrap_or_else(|e| panic!("{phase}: template does not parse: {e}\n{text}"));
         let valid = spec
             .validate()
@@ -47,7 +47,7 @@ fn every_template_parses_and_validates() {
         // The protobuf form (what `ascent submit` sends) converts back to a spec with the same
         // protobuf form (TOML `10.0` and the protobuf double 10 compare equal only there).
         let sent = ascent_proto::pb::JobSpec::from(&spec);
-        let back = ascent_coordinator::spec::JobSpec::try_from(sent.clone()).unwrap();
+        let back = ascent_spec::JobSpec::try_from(sent.clone()).unwrap();
         assert_eq!(ascent_proto::pb::JobSpec::from(&back), sent, "{phase}");
         back.validate().unwrap();
         if phase == "zdt1" {

@@ -5,7 +5,7 @@
 
 use crate::catalogue::{Case, Catalogue, THESIS_SEEDS};
 use anyhow::{anyhow, bail, Context, Result};
-use ascent_coordinator::spec::{self, JobSpec};
+use ascent_spec::{self as spec, JobSpec};
 
 // ---------------------------------------------------------------------------------------------
 // Selection and job specs

@@ -10,10 +10,10 @@ use crate::store::{
     evaluation_history, load_average, plan_for, store_shared, write_stored, Plan, StoredRun,
 };
 use anyhow::{anyhow, bail, Result};
-use ascent_coordinator::spec::JobSpec;
 use ascent_net::AuthChannel as Channel;
 use ascent_proto::pb;
 use ascent_proto::pb::coordinator_client::CoordinatorClient;
+use ascent_spec::JobSpec;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::future::Future;
 use std::io::IsTerminal;

@@ -6,10 +6,10 @@
 
 use crate::plan::{run_key, PlannedJob};
 use anyhow::{Context, Result};
-use ascent_coordinator::archipelago::ShrinkRecord;
 use ascent_coordinator::rundir::state_name;
-use ascent_coordinator::spec::{self, JobSpec};
+use ascent_moo::archipelago::ShrinkRecord;
 use ascent_proto::pb;
+use ascent_spec::{self as spec, JobSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -85,7 +85,7 @@ pub struct StoredIndividual {
 /// is the archipelago's own; only its encoding here is the store's.
 mod stored_shrinks {
     use super::nanvec;
-    use ascent_coordinator::archipelago::ShrinkRecord;
+    use ascent_moo::archipelago::ShrinkRecord;
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
     #[derive(Serialize, Deserialize)]

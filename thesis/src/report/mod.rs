@@ -734,7 +734,7 @@ fn objective_figure(ctx: &mut Ctx, case: &Case) -> Option<PathBuf> {
         all.extend(pts.iter().cloned());
         series.push((r.label(), pts));
     }
-    let front = ascent_coordinator::algo::pareto::non_dominated_points(&all);
+    let front = ascent_moo::algo::pareto::non_dominated_points(&all);
     let p = ctx
         .fig_dir()
         .join(format!("{}-objectives.svg", file_stem(&case.id)));

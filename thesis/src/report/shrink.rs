@@ -6,7 +6,7 @@
 use crate::catalogue::Case;
 use crate::report::common::{fval, num, thesis_value, RunView, Views};
 use crate::store::StoredRun;
-use ascent_coordinator::archipelago::ShrinkRecord;
+use ascent_moo::archipelago::ShrinkRecord;
 use std::fmt::Write as _;
 
 /// The shrinking stage of a run's spec: (stage index, C, mode as written), the first one.
