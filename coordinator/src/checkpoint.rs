@@ -111,6 +111,20 @@ pub struct RefineCheckpoint {
     pub global_stop: String,
 }
 
+/// A shrink record from its protobuf form (`JobResult.shrinks`).
+pub fn shrink_from_pb(s: &pb::ShrinkRecord) -> ShrinkRecord {
+    ShrinkRecord {
+        stage: s.stage as usize,
+        generation: u64::from(s.generation),
+        island: s.island as usize,
+        x: s.x.clone(),
+        raw: s.raw.clone(),
+        feasible: s.feasible,
+        lower: s.lower.clone(),
+        upper: s.upper.clone(),
+    }
+}
+
 /// The protobuf form of a shrink record (`JobResult.shrinks`).
 pub fn shrink_to_pb(r: &ShrinkRecord) -> pb::ShrinkRecord {
     pb::ShrinkRecord {

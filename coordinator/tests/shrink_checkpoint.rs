@@ -561,6 +561,16 @@ fn shrink_records_round_trip_through_a_checkpoint() {
     let back = Checkpoint::parse(&ck.to_bytes(), "ck", &hash).expect("parse");
     assert_eq!(back.shrinks.len(), 1);
     let got = checkpoint::shrink_to_pb(&back.shrinks[0]);
+    // The protobuf form converts back to the same record (raw as bits).
+    let again = checkpoint::shrink_from_pb(&got);
+    assert_eq!(
+        (again.stage, again.generation, again.island, again.feasible),
+        (1, 4, 2, false)
+    );
+    assert_eq!(
+        again.raw.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        rec.raw.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    );
     let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(b(&got.raw), b(&rec.raw));
     assert_eq!(

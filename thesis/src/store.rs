@@ -394,14 +394,8 @@ impl StoredRun {
             .shrinks
             .iter()
             .map(|h| ShrinkRecord {
-                stage: h.stage as usize,
-                generation: u64::from(h.generation),
-                island: h.island as usize,
-                feasible: h.feasible,
                 raw: kept(&h.raw),
-                x: h.x.clone(),
-                lower: h.lower.clone(),
-                upper: h.upper.clone(),
+                ..ascent_coordinator::checkpoint::shrink_from_pb(h)
             })
             .collect();
         let individuals = r

@@ -22,20 +22,21 @@ pub const IYY_POLY: [f64; 3] = [-1.69e6, 219.74, -8.03e-4];
 
 /// Pitch moment of inertia, kg m^2; mass clamped to the fit's range (as [`x_cg_m`]).
 pub fn iyy_kg_m2(mass_kg: f64) -> f64 {
-    let m = if mass_kg.is_nan() {
+    let m = fit_mass(mass_kg);
+    IYY_POLY[0] + m * (IYY_POLY[1] + m * IYY_POLY[2])
+}
+
+/// The mass a fit is evaluated at: clamped to [empty, gross]; NaN gives the gross mass.
+fn fit_mass(mass_kg: f64) -> f64 {
+    if mass_kg.is_nan() {
         MASS_FIT_GROSS_KG
     } else {
         mass_kg.clamp(MASS_FIT_EMPTY_KG, MASS_FIT_GROSS_KG)
-    };
-    IYY_POLY[0] + m * (IYY_POLY[1] + m * IYY_POLY[2])
+    }
 }
 
 /// c.g. position aft of the moment reference centre, m; mass clamped to the fit's range.
 pub fn x_cg_m(mass_kg: f64) -> f64 {
-    let m = if mass_kg.is_nan() {
-        MASS_FIT_GROSS_KG
-    } else {
-        mass_kg.clamp(MASS_FIT_EMPTY_KG, MASS_FIT_GROSS_KG)
-    };
+    let m = fit_mass(mass_kg);
     X_CG_POLY[0] + m * (X_CG_POLY[1] + m * X_CG_POLY[2])
 }
