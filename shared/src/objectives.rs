@@ -193,7 +193,15 @@ pub struct SlewInterval {
 
 impl SlewInterval {
     /// Adds the segment from `a` to `p` (dt = p.t - a.t > 0, an end above
-    /// [`TRIM_TOLERANCE_NM`]).
+    /// [`TRIM_TOLERANCE_NM`]) to the interval in progress, opening one at `a` if none is.
+    fn grow(open: &mut Option<Self>, a: &TrackPoint, p: &TrackPoint, dt: f64) {
+        open.get_or_insert(Self {
+            start_s: a.t_s,
+            ..Self::default()
+        })
+        .add(a, p, dt);
+    }
+
     fn add(&mut self, a: &TrackPoint, p: &TrackPoint, dt: f64) {
         let (a_res, m_res) = (a.residual_moment_nm.abs(), p.residual_moment_nm.abs());
         let acc_a = a_res / iyy_kg_m2(a.mass_kg);
@@ -225,11 +233,7 @@ where
                 let a_res = a.residual_moment_nm.abs();
                 let m_res = p.residual_moment_nm.abs();
                 if !(a_res <= TRIM_TOLERANCE_NM && m_res <= TRIM_TOLERANCE_NM) {
-                    open.get_or_insert(SlewInterval {
-                        start_s: a.t_s,
-                        ..SlewInterval::default()
-                    })
-                    .add(&a, &p, dt);
+                    SlewInterval::grow(&mut open, &a, &p, dt);
                 } else if let Some(iv) = open.take() {
                     out.push(iv);
                 }
@@ -675,13 +679,11 @@ pub struct TrackAccumulator<'a> {
     mtrim: f64,
     itrim: f64,
     /// With a trim slew tolerance: the untrimmed interval in progress, the largest |M_res| and
-    /// the |M_res| integral of the intervals not tolerated (what `p_trim` then measures), and
-    /// the tolerated intervals (count, largest attitude).
+    /// the |M_res| integral of the intervals not tolerated (what `p_trim` then measures; the
+    /// tolerated ones are listed by [`untrimmed_intervals`]).
     slew: Option<SlewInterval>,
     mtrim_counted: f64,
     itrim_counted: f64,
-    slews_tolerated: u32,
-    slew_max_attitude_rad: f64,
 }
 
 impl<'a> TrackAccumulator<'a> {
@@ -710,22 +712,17 @@ impl<'a> TrackAccumulator<'a> {
             slew: None,
             mtrim_counted: 0.0,
             itrim_counted: 0.0,
-            slews_tolerated: 0,
-            slew_max_attitude_rad: 0.0,
         }
     }
 
     /// Ends the untrimmed interval in progress (with a trim slew tolerance): tolerated if it
     /// turned the vehicle by at most the tolerance, otherwise counted in `p_trim`.
     fn close_slew(&mut self, tol_rad: f64) {
-        if let Some(iv) = self.slew.take() {
-            if iv.attitude <= tol_rad {
-                self.slews_tolerated += 1;
-                self.slew_max_attitude_rad = self.slew_max_attitude_rad.max(iv.attitude);
-            } else {
-                self.mtrim_counted = self.mtrim_counted.max(iv.max_nm);
-                self.itrim_counted += iv.integral_nm_s;
-            }
+        // Tolerated only when within the tolerance (a NaN attitude counts).
+        let tolerated = |iv: &SlewInterval| iv.attitude <= tol_rad;
+        if let Some(iv) = self.slew.take().filter(|iv| !tolerated(iv)) {
+            self.mtrim_counted = self.mtrim_counted.max(iv.max_nm);
+            self.itrim_counted += iv.integral_nm_s;
         }
     }
 
@@ -770,12 +767,7 @@ impl<'a> TrackAccumulator<'a> {
                     if !(a_res <= TRIM_TOLERANCE_NM && m_res <= TRIM_TOLERANCE_NM) {
                         self.itrim += 0.5 * (a_res + m_res) * dt;
                         if self.spec.trim_slew_attitude_rad.is_some() {
-                            self.slew
-                                .get_or_insert(SlewInterval {
-                                    start_s: a.t_s,
-                                    ..SlewInterval::default()
-                                })
-                                .add(&a, &p, dt);
+                            SlewInterval::grow(&mut self.slew, &a, &p, dt);
                         }
                     } else if let Some(tol) = self.spec.trim_slew_attitude_rad {
                         self.close_slew(tol);
